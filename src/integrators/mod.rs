@@ -19,6 +19,7 @@ pub mod embedded;
 pub mod forest_ruth;
 pub mod leapfrog;
 pub mod pefrl;
+pub mod pefrl_velocity;
 pub mod rk4;
 pub mod rk4_contact;
 pub mod rkn4;
@@ -124,6 +125,7 @@ pub static METHODS: &[MethodEntry] = &[
     symplectic_euler::ENTRY,
     forest_ruth::ENTRY,
     pefrl::ENTRY,
+    pefrl_velocity::ENTRY,
     yoshida6::ENTRY,
     yoshida8::ENTRY,
     rk4::ENTRY,

@@ -249,7 +249,8 @@ impl Integrator for SplittingMethod {
 mod tests {
     use super::*;
     use crate::integrators::{
-        forest_ruth, leapfrog, pefrl, symplectic_euler, velocity_verlet, yoshida6, yoshida8,
+        forest_ruth, leapfrog, pefrl, pefrl_velocity, symplectic_euler, velocity_verlet, yoshida6,
+        yoshida8,
     };
 
     /// Every table of the crate, with whether its method claims to be symmetric.
@@ -260,6 +261,7 @@ mod tests {
             ("symplectic-euler", symplectic_euler::table(), false),
             ("forest-ruth", forest_ruth::table(), true),
             ("pefrl", pefrl::table(), true),
+            ("pefrl-velocity", pefrl_velocity::table(), true),
             ("yoshida6", yoshida6::table(), true),
             ("yoshida8", yoshida8::table(), true),
         ]
