@@ -126,7 +126,50 @@ fn end_to_end(c: &mut Criterion) {
             granchain::run::run(&r.chain, s0, m.as_mut(), r.stop, &r.observe, None).unwrap()
         })
     });
+    // The time-to-solution task of the performance issue: gamma = 1, N = 256, arrival time of
+    // the leading peak at bead 100 to relative 1e-6 (reference 7.5823656528 ms, see
+    // tests/bead100.rs), only the peak observer. One iteration is one whole run.
+    for (method, dt, rtol) in BEAD100 {
+        let cfg = bead100_config(method, dt, rtol);
+        let r = cfg.resolve().unwrap();
+        let label = if dt > 0.0 {
+            format!("dt{dt:e}")
+        } else {
+            format!("rtol{rtol:e}")
+        };
+        g.bench_function(format!("bead100/{method}/{label}"), |b| {
+            b.iter(|| {
+                let mut m = (r.method.make)(&r.settings);
+                let s0 = State::at_rest_with_velocities(&r.chain, r.velocities.clone());
+                granchain::run::run(&r.chain, s0, m.as_mut(), r.stop, &r.observe, None).unwrap()
+            })
+        });
+    }
     g.finish();
+}
+
+/// Settings of the bead-100 task that reach relative 1e-6 (tests/bead100.rs checks each):
+/// (method, dt, rtol); dt = 0 for adaptive methods.
+const BEAD100: [(&str, f64, f64); 4] = [
+    ("pefrl", 6e-6, 0.0),
+    ("forest-ruth", 4e-6, 0.0),
+    ("velocity-verlet", 3e-7, 0.0),
+    ("rkn64", 0.0, 1e-7),
+];
+
+fn bead100_config(method: &str, dt: f64, rtol: f64) -> granchain::config::Config {
+    let mut cfg = granchain::config::Config::default();
+    cfg.chain.gamma = 1.0;
+    cfg.chain.beads = 256;
+    cfg.stop.peak_passed_bead = Some(100);
+    cfg.integrator.method = method.into();
+    if dt > 0.0 {
+        cfg.integrator.dt = dt;
+    }
+    if rtol > 0.0 {
+        cfg.integrator.rtol = rtol;
+    }
+    cfg
 }
 
 criterion_group! {

@@ -113,6 +113,18 @@ impl Chain {
         f: &mut [f64],
     ) {
         let pre = self.precompression != 0.0;
+        #[cfg(target_arch = "x86_64")]
+        if level == crate::simd::Level::Avx512 && self.law == ContactLaw::Hertz {
+            // SAFETY: the level is never above what the CPU supports (`simd::level`).
+            unsafe {
+                if pre {
+                    super::sweep_avx512::kick_drift_stage::<true>(self, s, c, d, hi);
+                } else {
+                    super::sweep_avx512::kick_drift_stage::<false>(self, s, c, d, hi);
+                }
+            }
+            return;
+        }
         match (self.law, pre) {
             (ContactLaw::Hertz, false) => {
                 crate::dispatch!(level, self.stage::<Hertz, false>(Hertz, s, c, d, hi, f))

@@ -165,6 +165,18 @@ pub fn fused_step_at(
     f: &mut [f64],
 ) {
     let pre = chain.precompression != 0.0;
+    #[cfg(target_arch = "x86_64")]
+    if level == Level::Avx512 && chain.law == ContactLaw::Hertz {
+        // SAFETY: the level is never above what the CPU supports (`simd::level`).
+        unsafe {
+            if pre {
+                crate::chain::sweep_avx512::velocity_verlet::<true>(chain, h, cur, next, hi);
+            } else {
+                crate::chain::sweep_avx512::velocity_verlet::<false>(chain, h, cur, next, hi);
+            }
+        }
+        return;
+    }
     match (chain.law, pre) {
         (ContactLaw::Hertz, false) => crate::dispatch!(
             level,

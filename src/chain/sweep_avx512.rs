@@ -1,0 +1,220 @@
+//! Hand-written AVX-512 single-pass sweeps for the Hertz law: the fused velocity-Verlet step
+//! and the fused kick-drift stage of the splitting methods.
+//!
+//! Why by hand: the blocked sweeps in `forces.rs` and `velocity_verlet.rs` make separate
+//! passes over a block (drift, contact forces, kick). The force pass is bound by the square
+//! root unit and the other passes by loads and stores; run one after the other they add up.
+//! Here one loop does everything for eight beads at a time, so the square roots of one chunk
+//! overlap the loads, stores and multiplies of the others. The contact force `f_{i-1}` that
+//! bead `i` needs from the previous chunk is carried in a register and shifted in with
+//! `valignq` (the loop-carried dependence that keeps the compiler from vectorising the plain
+//! single-pass loop).
+//!
+//! Bit-identity: the same IEEE operations in the same order as the portable code (no fused
+//! multiply-add, correctly rounded `vsqrtpd`), and `vmaxpd(d, 0)` returns `0` for NaN `d` as
+//! `f64::max` does; tests/simd.rs compares every bit against the portable path.
+
+#![cfg(target_arch = "x86_64")]
+
+use super::Chain;
+use crate::state::State;
+use std::arch::x86_64::*;
+
+/// `[carry_7, f_0, .., f_6]`: the contact forces on the left of beads `i..i+8`.
+#[inline(always)]
+unsafe fn shift_in(f: __m512d, carry: __m512d) -> __m512d {
+    _mm512_castsi512_pd(_mm512_alignr_epi64::<7>(
+        _mm512_castpd_si512(f),
+        _mm512_castpd_si512(carry),
+    ))
+}
+
+/// `k (d^+)^{3/2}` for the overlaps `d` of eight contacts.
+#[inline(always)]
+unsafe fn hertz(k: __m512d, d: __m512d) -> __m512d {
+    let d = _mm512_max_pd(d, _mm512_setzero_pd());
+    _mm512_mul_pd(k, _mm512_mul_pd(d, _mm512_sqrt_pd(d)))
+}
+
+#[inline(always)]
+unsafe fn last_lane(v: __m512d) -> f64 {
+    let mut out = [0.0; 8];
+    _mm512_storeu_pd(out.as_mut_ptr(), v);
+    out[7]
+}
+
+/// One velocity-Verlet step over beads `0..hi` (see `velocity_verlet::fused`, whose results
+/// this reproduces bit for bit). Beads `hi..N` of `cur` must be exactly zero when `hi < N`.
+///
+/// # Safety
+/// The CPU must support AVX-512F.
+#[target_feature(enable = "avx512f")]
+pub(crate) unsafe fn velocity_verlet<const PRE: bool>(
+    chain: &Chain,
+    h: f64,
+    cur: &State,
+    next: &mut State,
+    hi: usize,
+) {
+    let law = super::law::Hertz;
+    let n = chain.len();
+    assert!(hi <= n && cur.x.len() == n && next.x.len() == n && n >= 1);
+    assert!(cur.v.len() == n && cur.a.len() == n && next.v.len() == n && next.a.len() == n);
+    assert!(chain.stiffness.len() + 1 >= n && chain.rest_overlap.len() + 1 >= n);
+    assert!(chain.inv_mass.len() >= n);
+    let half_h = 0.5 * h;
+    let drift = |i: usize| cur.x[i] + h * (cur.v[i] + half_h * cur.a[i]);
+    let mut f_prev = chain.left_boundary_force(law, drift(0));
+    let f_right = if hi == n {
+        chain.right_boundary_force(law, drift(n - 1))
+    } else {
+        0.0
+    };
+    let (x, v, a) = (cur.x.as_ptr(), cur.v.as_ptr(), cur.a.as_ptr());
+    let (xn, vn, an) = (
+        next.x.as_mut_ptr(),
+        next.v.as_mut_ptr(),
+        next.a.as_mut_ptr(),
+    );
+    let (k, d0, inv_m) = (
+        chain.stiffness.as_ptr(),
+        chain.rest_overlap.as_ptr(),
+        chain.inv_mass.as_ptr(),
+    );
+    let hv = _mm512_set1_pd(h);
+    let hh = _mm512_set1_pd(half_h);
+    let mut carry = _mm512_set1_pd(f_prev);
+    // Chunk i..i+8 needs contacts i..i+8, i.e. beads up to i+8 < N, all below hi.
+    let vend = hi.min(n - 1);
+    let mut i = 0;
+    while i + 8 <= vend {
+        // Drift of beads i..i+8 and (recomputed, same bits) of i+1..i+9: cheaper than
+        // shuffling the next chunk's drift in, and it keeps the bounds simple.
+        let vh = _mm512_add_pd(
+            _mm512_loadu_pd(v.add(i)),
+            _mm512_mul_pd(hh, _mm512_loadu_pd(a.add(i))),
+        );
+        let xl = _mm512_add_pd(_mm512_loadu_pd(x.add(i)), _mm512_mul_pd(hv, vh));
+        let vh1 = _mm512_add_pd(
+            _mm512_loadu_pd(v.add(i + 1)),
+            _mm512_mul_pd(hh, _mm512_loadu_pd(a.add(i + 1))),
+        );
+        let xr = _mm512_add_pd(_mm512_loadu_pd(x.add(i + 1)), _mm512_mul_pd(hv, vh1));
+        let mut d = _mm512_sub_pd(xl, xr);
+        if PRE {
+            d = _mm512_add_pd(d, _mm512_loadu_pd(d0.add(i)));
+        }
+        let f = hertz(_mm512_loadu_pd(k.add(i)), d);
+        let fl = shift_in(f, carry);
+        let acc = _mm512_mul_pd(_mm512_sub_pd(fl, f), _mm512_loadu_pd(inv_m.add(i)));
+        _mm512_storeu_pd(xn.add(i), xl);
+        _mm512_storeu_pd(an.add(i), acc);
+        _mm512_storeu_pd(vn.add(i), _mm512_add_pd(vh, _mm512_mul_pd(hh, acc)));
+        carry = f;
+        i += 8;
+    }
+    if i > 0 {
+        f_prev = last_lane(carry);
+    }
+    // The remaining beads one at a time, the last one against the right boundary.
+    while i < hi {
+        let xi = drift(i);
+        let f = if i + 1 < n {
+            let mut d = xi - drift(i + 1);
+            if PRE {
+                d += chain.rest_overlap[i];
+            }
+            chain.stiffness[i] * (d.max(0.0) * d.max(0.0).sqrt())
+        } else {
+            f_right
+        };
+        let acc = (f_prev - f) * chain.inv_mass[i];
+        next.x[i] = xi;
+        next.a[i] = acc;
+        next.v[i] = (cur.v[i] + half_h * cur.a[i]) + half_h * acc;
+        f_prev = f;
+        i += 1;
+    }
+}
+
+/// One in-place kick-drift stage over beads `0..hi` (see `Chain::kick_drift_stage`, whose
+/// results this reproduces bit for bit): `a = accelerations(x)`, `v += c a` unless `c == 0`,
+/// `x += d v` unless `d == 0`.
+///
+/// # Safety
+/// The CPU must support AVX-512F.
+#[target_feature(enable = "avx512f")]
+pub(crate) unsafe fn kick_drift_stage<const PRE: bool>(
+    chain: &Chain,
+    s: &mut State,
+    c: f64,
+    d: f64,
+    hi: usize,
+) {
+    let law = super::law::Hertz;
+    let n = chain.len();
+    assert!(hi <= n && s.x.len() == n && s.v.len() == n && s.a.len() == n && n >= 1);
+    assert!(chain.stiffness.len() + 1 >= n && chain.rest_overlap.len() + 1 >= n);
+    assert!(chain.inv_mass.len() >= n);
+    // Boundary forces from the displacements before this stage's drift.
+    let mut f_prev = chain.left_boundary_force(law, s.x[0]);
+    let f_right = chain.right_boundary_force(law, s.x[n - 1]);
+    let (x, v, a) = (s.x.as_mut_ptr(), s.v.as_mut_ptr(), s.a.as_mut_ptr());
+    let (k, d0, inv_m) = (
+        chain.stiffness.as_ptr(),
+        chain.rest_overlap.as_ptr(),
+        chain.inv_mass.as_ptr(),
+    );
+    let (kick, drift) = (c != 0.0, d != 0.0);
+    let cv = _mm512_set1_pd(c);
+    let dv = _mm512_set1_pd(d);
+    let mut carry = _mm512_set1_pd(f_prev);
+    let vend = hi.min(n - 1);
+    let mut i = 0;
+    while i + 8 <= vend {
+        // x[i+8] is read here before the next chunk drifts it: contacts see the old x.
+        let xl = _mm512_loadu_pd(x.add(i));
+        let mut dl = _mm512_sub_pd(xl, _mm512_loadu_pd(x.add(i + 1)));
+        if PRE {
+            dl = _mm512_add_pd(dl, _mm512_loadu_pd(d0.add(i)));
+        }
+        let f = hertz(_mm512_loadu_pd(k.add(i)), dl);
+        let fl = shift_in(f, carry);
+        let acc = _mm512_mul_pd(_mm512_sub_pd(fl, f), _mm512_loadu_pd(inv_m.add(i)));
+        _mm512_storeu_pd(a.add(i), acc);
+        let mut vi = _mm512_loadu_pd(v.add(i));
+        if kick {
+            vi = _mm512_add_pd(vi, _mm512_mul_pd(cv, acc));
+            _mm512_storeu_pd(v.add(i), vi);
+        }
+        if drift {
+            _mm512_storeu_pd(x.add(i), _mm512_add_pd(xl, _mm512_mul_pd(dv, vi)));
+        }
+        carry = f;
+        i += 8;
+    }
+    if i > 0 {
+        f_prev = last_lane(carry);
+    }
+    while i < hi {
+        let f = if i + 1 < n {
+            let mut dl = s.x[i] - s.x[i + 1];
+            if PRE {
+                dl += chain.rest_overlap[i];
+            }
+            chain.stiffness[i] * (dl.max(0.0) * dl.max(0.0).sqrt())
+        } else {
+            f_right
+        };
+        let acc = (f_prev - f) * chain.inv_mass[i];
+        s.a[i] = acc;
+        if kick {
+            s.v[i] += c * acc;
+        }
+        if drift {
+            s.x[i] += d * s.v[i];
+        }
+        f_prev = f;
+        i += 1;
+    }
+}
