@@ -66,9 +66,11 @@
 // readable and vectorise as well as zips.
 #![allow(clippy::needless_range_loop)]
 
+use super::active::ActiveRegion;
 use super::diffsol_adapter::tolerances;
 use super::{Counters, Integrator, MethodInfo, Settings};
-use crate::chain::Chain;
+use crate::chain::law::{Hertz, Law, Power};
+use crate::chain::{Chain, ContactLaw};
 use crate::error::RunError;
 use crate::state::State;
 
@@ -165,6 +167,9 @@ pub struct Options {
     pub substeps: u32,
     /// End steps on contact releases.
     pub land_releases: bool,
+    /// Sweep every bead in every stage (no active region); the same bits, slower. For the
+    /// test that compares the two.
+    pub full_sweep: bool,
 }
 
 /// Statistics the counters do not hold.
@@ -211,6 +216,15 @@ pub struct Embedded {
     /// Contact landed on by the last step (ignored once).
     landed: Option<usize>,
     stats: EngineStats,
+    /// Active region: beads `act..n` are exactly zero in `x0`, `v0`, `fs[0]` (the start of
+    /// the next internal step; `n` with `full_sweep`).
+    act: usize,
+    /// Per-bead loop bound of the current internal step, `min(act + s, n)` (module docs).
+    bound: usize,
+    /// Reported active length: the largest over every state handed out (monotone).
+    hand: usize,
+    /// Which beads of the driver's two buffers are known to be zero.
+    region: ActiveRegion,
 }
 
 impl Embedded {
@@ -235,6 +249,10 @@ impl Embedded {
             sub: 1,
             landed: None,
             stats: EngineStats::default(),
+            act: 0,
+            bound: 0,
+            hand: 0,
+            region: ActiveRegion::default(),
         }
     }
 
@@ -244,6 +262,12 @@ impl Embedded {
 
     pub fn stats(&self) -> EngineStats {
         self.stats
+    }
+
+    /// Beads whose stage accelerations are computed this step, `min(act + s - 1, n)`: stage
+    /// `k` can set in motion at most bead `act + k - 1` (module docs).
+    fn kernel_bound(&self) -> usize {
+        (self.act + self.pair.stages() - 1).min(self.n)
     }
 
     fn stage(&self, i: usize) -> &[f64] {
@@ -257,18 +281,20 @@ impl Embedded {
         let n = self.n;
         let s = self.pair.stages();
         let h2 = h * h;
+        let (b, ka) = (self.bound, self.kernel_bound());
         for i in 1..s - 1 {
             let (done, rest) = self.fs.split_at_mut(i * n);
             positions(
                 &self.x0,
                 &self.v0,
                 done,
+                n,
                 &self.pair.abar[i],
                 self.pair.c[i] * h,
                 h2,
-                &mut self.xs,
+                &mut self.xs[..b],
             );
-            chain.accelerations(&self.xs, &mut rest[..n]);
+            accelerations_prefix(chain, &self.xs, &mut rest[..n], ka);
             counters.force_evaluations += 1;
         }
         // x' (the last stage's position).
@@ -276,10 +302,11 @@ impl Embedded {
             &self.x0,
             &self.v0,
             &self.fs,
+            n,
             &self.pair.bx[..s - 1],
             h,
             h2,
-            &mut self.end.x,
+            &mut self.end.x[..b],
         );
         if self.pair.error_uses_last() {
             self.eval_last(chain, counters);
@@ -290,13 +317,15 @@ impl Embedded {
     fn eval_last(&mut self, chain: &Chain, counters: &mut Counters) {
         let n = self.n;
         let l = self.pair.stages() - 1;
-        chain.accelerations(&self.end.x, &mut self.fs[l * n..(l + 1) * n]);
+        let ka = self.kernel_bound();
+        accelerations_prefix(chain, &self.end.x, &mut self.fs[l * n..(l + 1) * n], ka);
         counters.force_evaluations += 1;
     }
 
     /// Error norm of the attempt (stages 0..s-1 valid as the pair needs).
     fn error(&mut self, h: f64) -> f64 {
         let n = self.n;
+        let b = self.bound;
         let s = self.pair.stages();
         let (rtol, ax, av) = (self.settings.rtol, self.atol_x, self.atol_v);
         let h2 = h * h;
@@ -304,7 +333,7 @@ impl Embedded {
         let l = s - 1;
         let last_ok = self.pair.error_uses_last();
         let bv = &self.pair.bv;
-        for j in 0..n {
+        for j in 0..b {
             self.end.v[j] = self.v0[j];
         }
         for (k, &w) in bv.iter().enumerate() {
@@ -312,49 +341,50 @@ impl Embedded {
                 continue;
             }
             let w = h * w;
-            let fk = &self.fs[k * n..(k + 1) * n];
-            for j in 0..n {
+            let fk = &self.fs[k * n..k * n + b];
+            for j in 0..b {
                 self.end.v[j] += w * fk[j];
             }
         }
+        // Sum of squares in LANES fixed lanes (bead j in lane j % LANES), combined in a fixed
+        // order: the same bits for any loop length beyond the non-zero beads (zeros add
+        // exactly nothing), so the active region does not change the norm.
         let est = |ex: &[f64], ev: &[f64], xs: &mut [f64]| -> f64 {
-            // ex_j into xs, ev_j accumulated per bead in a second pass.
-            let mut sum = 0.0;
-            for j in 0..n {
-                xs[j] = 0.0;
-            }
+            let mut acc = [0.0f64; LANES];
+            let xs = &mut xs[..b];
+            xs.fill(0.0);
             for (k, &w) in ex.iter().enumerate() {
                 if w == 0.0 {
                     continue;
                 }
                 let w = h2 * w;
-                let fk = &self.fs[k * n..(k + 1) * n];
-                for j in 0..n {
+                let fk = &self.fs[k * n..k * n + b];
+                for j in 0..b {
                     xs[j] += w * fk[j];
                 }
             }
-            for j in 0..n {
-                let sx = ax + rtol * self.x0[j].abs().max(self.end.x[j].abs());
-                let q = xs[j] / sx;
-                sum += q * q;
-                xs[j] = 0.0;
-            }
+            let (x0, x1) = (&self.x0[..b], &self.end.x[..b]);
+            lanes_sumsq(&mut acc, b, |j| {
+                let sx = ax + rtol * x0[j].abs().max(x1[j].abs());
+                xs[j] / sx
+            });
+            xs.fill(0.0);
             for (k, &w) in ev.iter().enumerate() {
                 if w == 0.0 {
                     continue;
                 }
                 let w = h * w;
-                let fk = &self.fs[k * n..(k + 1) * n];
-                for j in 0..n {
+                let fk = &self.fs[k * n..k * n + b];
+                for j in 0..b {
                     xs[j] += w * fk[j];
                 }
             }
-            for j in 0..n {
-                let sv = av + rtol * self.v0[j].abs().max(self.end.v[j].abs());
-                let q = xs[j] / sv;
-                sum += q * q;
-            }
-            sum
+            let (v0, v1) = (&self.v0[..b], &self.end.v[..b]);
+            lanes_sumsq(&mut acc, b, |j| {
+                let sv = av + rtol * v0[j].abs().max(v1[j].abs());
+                xs[j] / sv
+            });
+            combine_lanes(&acc)
         };
         let mut xs = std::mem::take(&mut self.xs);
         let e5 = est(&self.pair.ex, &self.pair.ev, &mut xs);
@@ -377,18 +407,19 @@ impl Embedded {
     /// Complete an accepted attempt: `a(x')` (if not yet), `v'`, `end.a`, `end.t`.
     fn finish(&mut self, chain: &Chain, h: f64, counters: &mut Counters) {
         let n = self.n;
+        let b = self.bound;
         let l = self.pair.stages() - 1;
         if !self.pair.error_uses_last() {
             self.eval_last(chain, counters);
             let w = h * self.pair.bv[l];
             if w != 0.0 {
-                let fl = &self.fs[l * n..(l + 1) * n];
-                for j in 0..n {
+                let fl = &self.fs[l * n..l * n + b];
+                for j in 0..b {
                     self.end.v[j] += w * fl[j];
                 }
             }
         }
-        self.end.a.copy_from_slice(&self.fs[l * n..(l + 1) * n]);
+        self.end.a[..b].copy_from_slice(&self.fs[l * n..l * n + b]);
         self.end.t = self.t0 + h;
     }
 
@@ -414,7 +445,8 @@ impl Embedded {
         let n = self.n;
         let mut best: Option<(f64, usize)> = None;
         let a0 = self.stage(0);
-        for i in 0..n - 1 {
+        // Contacts beyond the loop bound have zero overlap at the start: no release there.
+        for i in 0..self.bound.min(n - 1) {
             if Some(i) == self.landed {
                 continue;
             }
@@ -519,7 +551,8 @@ impl Embedded {
         let a0 = self.stage(0);
         let (x1, v1, a1) = (&self.end.x, &self.end.v, &self.end.a);
         let mut d = 0.0f64;
-        for j in 0..n {
+        // Beads beyond the bound are zero at both ends and contribute exactly 0.
+        for j in 0..self.bound.min(n) {
             let (x0, v0) = (self.x0[j], self.v0[j]);
             // cubic - quintic at theta = 1/2 (module docs).
             let dx = -h * (v0 - v1[j]) / 32.0 - h * h * (a0[j] + a1[j]) / 64.0;
@@ -544,12 +577,22 @@ impl Embedded {
 }
 
 /// `out = x0 + ch v0 + h2 sum_k w_k F_k` over the stages `k < w.len()` held in `fs`
-/// (stage-major, `n` per stage).
-fn positions(x0: &[f64], v0: &[f64], fs: &[f64], w: &[f64], ch: f64, h2: f64, out: &mut [f64]) {
-    let n = x0.len();
+/// (stage-major, `n` per stage), for beads `0..out.len()`.
+#[allow(clippy::too_many_arguments)]
+fn positions(
+    x0: &[f64],
+    v0: &[f64],
+    fs: &[f64],
+    n: usize,
+    w: &[f64],
+    ch: f64,
+    h2: f64,
+    out: &mut [f64],
+) {
+    let b = out.len();
     let w0 = h2 * w[0];
-    let f0 = &fs[..n];
-    for j in 0..n {
+    let (x0, v0, f0) = (&x0[..b], &v0[..b], &fs[..b]);
+    for j in 0..b {
         out[j] = x0[j] + ch * v0[j] + w0 * f0[j];
     }
     for (k, &wk) in w.iter().enumerate().skip(1) {
@@ -557,11 +600,91 @@ fn positions(x0: &[f64], v0: &[f64], fs: &[f64], w: &[f64], ch: f64, h2: f64, ou
             continue;
         }
         let wk = h2 * wk;
-        let fk = &fs[k * n..(k + 1) * n];
-        for j in 0..n {
+        let fk = &fs[k * n..k * n + b];
+        for j in 0..b {
             out[j] += wk * fk[j];
         }
     }
+}
+
+/// Lanes of the error norm's sum of squares.
+const LANES: usize = 8;
+
+/// `acc[j % LANES] += q(j)^2` for `j in 0..len`.
+#[inline(always)]
+fn lanes_sumsq(acc: &mut [f64; LANES], len: usize, q: impl Fn(usize) -> f64) {
+    let full = len - len % LANES;
+    let mut c = 0;
+    while c < full {
+        for l in 0..LANES {
+            let v = q(c + l);
+            acc[l] += v * v;
+        }
+        c += LANES;
+    }
+    for j in full..len {
+        let v = q(j);
+        acc[j % LANES] += v * v;
+    }
+}
+
+/// The lanes summed pairwise in a fixed order.
+fn combine_lanes(a: &[f64; LANES]) -> f64 {
+    ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]))
+}
+
+/// `a[0..m] = accelerations(x)[0..m]` bitwise, reading `x[0..min(m + 1, n)]`: the full force
+/// kernel when `m = n`; otherwise the same operations on the contacts `0..m` (contact `m - 1`
+/// sees bead `m`). Beads `m..n` of `a` are not written: the caller knows they are zero
+/// (every bead of `x` from `m` on is zero, so is every acceleration from `m + 1` on, and
+/// bead `m`'s is zero when bead `m - 1` is too: module docs).
+fn accelerations_prefix(chain: &Chain, x: &[f64], a: &mut [f64], m: usize) {
+    let n = chain.len();
+    if m >= n {
+        chain.accelerations(x, a);
+        return;
+    }
+    let pre = chain.precompression != 0.0;
+    let level = crate::simd::level();
+    match (chain.law, pre) {
+        (ContactLaw::Hertz, false) => {
+            crate::dispatch!(level, prefix_kernel::<Hertz, false>(chain, Hertz, x, a, m))
+        }
+        (ContactLaw::Hertz, true) => {
+            crate::dispatch!(level, prefix_kernel::<Hertz, true>(chain, Hertz, x, a, m))
+        }
+        (ContactLaw::Power(p), false) => prefix_kernel::<Power, false>(chain, Power(p), x, a, m),
+        (ContactLaw::Power(p), true) => prefix_kernel::<Power, true>(chain, Power(p), x, a, m),
+    }
+}
+
+/// The force kernel of `chain/forces.rs` restricted to beads `0..m`, `0 < m < n` (the same
+/// floating-point operations per bead).
+#[inline(always)]
+fn prefix_kernel<L: Law, const PRE: bool>(
+    chain: &Chain,
+    law: L,
+    x: &[f64],
+    a: &mut [f64],
+    m: usize,
+) {
+    let k = &chain.stiffness[..m];
+    let d0 = &chain.rest_overlap[..m];
+    let inv_m = &chain.inv_mass[..m];
+    let (x_l, x_r) = (&x[..m], &x[1..m + 1]);
+    let a = &mut a[..m];
+    let f_left = chain.left_boundary_force(law, x[0]);
+    for i in 0..m {
+        let mut d = x_l[i] - x_r[i];
+        if PRE {
+            d += d0[i];
+        }
+        a[i] = k[i] * law.pow_n(d.max(0.0));
+    }
+    for i in (1..m).rev() {
+        a[i] = (a[i - 1] - a[i]) * inv_m[i];
+    }
+    a[0] = (f_left - a[0]) * inv_m[0];
 }
 
 /// Quintic Hermite basis on [0, 1]: values and derivatives for `(p0, p0', p0'', p1, p1', p1'')`
@@ -636,6 +759,14 @@ impl Integrator for Embedded {
         self.info
     }
 
+    fn active_len(&self) -> Option<usize> {
+        if self.opts.full_sweep {
+            None
+        } else {
+            Some(self.hand)
+        }
+    }
+
     fn start(&mut self, chain: &Chain, state: &State) -> Result<(), RunError> {
         let n = chain.len();
         self.n = n;
@@ -656,6 +787,14 @@ impl Integrator for Embedded {
         self.sub = 1;
         self.landed = None;
         self.stats = EngineStats::default();
+        self.act = if self.opts.full_sweep {
+            n
+        } else {
+            super::active::active_len(state)
+        };
+        self.bound = n;
+        self.hand = self.act;
+        self.region = ActiveRegion::start(state);
         Ok(())
     }
 
@@ -671,37 +810,72 @@ impl Integrator for Embedded {
             self.start(chain, cur)?;
         }
         let n = self.n;
+        let s = self.pair.stages();
         if self.sub >= self.m {
-            // A new internal step from `cur` (the end of the previous one).
-            self.x0.copy_from_slice(&cur.x);
-            self.v0.copy_from_slice(&cur.v);
-            self.fs[..n].copy_from_slice(&cur.a);
+            // A new internal step from `cur` (the end of the previous one), zero from `act`
+            // on.
+            let a = self.act;
+            self.x0[..a].copy_from_slice(&cur.x[..a]);
+            self.v0[..a].copy_from_slice(&cur.v[..a]);
+            self.fs[..a].copy_from_slice(&cur.a[..a]);
             self.t0 = cur.t;
+            self.bound = (a + s).min(n);
             self.internal_step(chain, t_max, counters);
+            // The end state is zero beyond its last non-zero bead (at most `act + s - 1`).
+            let hi = self.kernel_bound();
+            let e = &self.end;
+            if let Some(i) = (a..hi)
+                .rev()
+                .find(|&i| e.x[i] != 0.0 || e.v[i] != 0.0 || e.a[i] != 0.0)
+            {
+                self.act = i + 1;
+            }
             self.m = self.choose_substeps();
             self.sub = 0;
+            // Inner sub-step states: x and v zero from `act` on (both ends are), `a` from
+            // `act + 1` on.
+            let reach = if self.m > 1 {
+                (self.act + 1).min(n)
+            } else {
+                self.act
+            };
+            self.hand = self.hand.max(reach);
+            if !self.opts.full_sweep {
+                // Loops of the sub-steps: bead `act + 1` may move; `act + s >= act + 2`.
+                self.bound = (self.act + s).min(n);
+            }
         }
         self.sub += 1;
+        let b = self.bound;
+        self.region.prepare(next, b);
         if self.sub == self.m {
-            next.copy_from(&self.end);
+            next.x[..b].copy_from_slice(&self.end.x[..b]);
+            next.v[..b].copy_from_slice(&self.end.v[..b]);
+            next.a[..b].copy_from_slice(&self.end.a[..b]);
+            next.t = self.end.t;
             return Ok(());
         }
         // An inner sub-step end from the quintic Hermite of the step.
         let h = self.end.t - self.t0;
         let th = f64::from(self.sub) / f64::from(self.m);
-        let (b, d) = quintic_basis(th);
-        let a0 = &self.fs[..n];
-        let (x1, v1, a1) = (&self.end.x, &self.end.v, &self.end.a);
+        let (bs, d) = quintic_basis(th);
+        let a0 = &self.fs[..b];
+        let (x1, v1, a1) = (&self.end.x[..b], &self.end.v[..b], &self.end.a[..b]);
+        let (xs0, vs0) = (&self.x0[..b], &self.v0[..b]);
+        let (nx, nv) = (&mut next.x[..b], &mut next.v[..b]);
         let h2 = h * h;
-        for j in 0..n {
-            let (x0, v0) = (self.x0[j], self.v0[j]);
+        for j in 0..b {
+            let (x0, v0) = (xs0[j], vs0[j]);
             let (p1, p2, p4, p5) = (h * v0, h2 * a0[j], h * v1[j], h2 * a1[j]);
-            next.x[j] = b[0] * x0 + b[1] * p1 + b[2] * p2 + b[3] * x1[j] + b[4] * p4 + b[5] * p5;
-            next.v[j] =
-                (d[0] * x0 + d[1] * p1 + d[2] * p2 + d[3] * x1[j] + d[4] * p4 + d[5] * p5) / h;
+            nx[j] = bs[0] * x0 + bs[1] * p1 + bs[2] * p2 + bs[3] * x1[j] + bs[4] * p4 + bs[5] * p5;
+            nv[j] = (d[0] * x0 + d[1] * p1 + d[2] * p2 + d[3] * x1[j] + d[4] * p4 + d[5] * p5) / h;
         }
         next.t = self.t0 + th * h;
-        chain.accelerations(&next.x, &mut next.a);
+        let ma = (self.act + 1).min(n);
+        accelerations_prefix(chain, &next.x, &mut next.a, ma);
+        // The buffer may hold a stale state there (zero by the argument above, but cheap to
+        // make sure of).
+        next.a[ma..b].fill(0.0);
         counters.force_evaluations += 1;
         self.stats.substep_evaluations += 1;
         self.stats.substeps += 1;
