@@ -172,7 +172,9 @@ pub fn run(
         }
         contacts.observe(chain, &view);
         std::mem::swap(&mut cur, &mut next);
-        if counters.steps % invariants.every == 0 {
+        // Every `every` accepted steps, at the step's end (not at an observer sub-step: that
+        // is an interpolant, not a state of the method).
+        if counters.steps % invariants.every == 0 && !method.interpolated() {
             invariants.sample(chain, &cur, counters.steps, active)?;
         }
         if counters.steps % 1024 == 0 {

@@ -759,6 +759,10 @@ impl Integrator for Embedded {
         self.info
     }
 
+    fn interpolated(&self) -> bool {
+        self.sub < self.m
+    }
+
     fn active_len(&self) -> Option<usize> {
         if self.opts.full_sweep {
             None

@@ -98,6 +98,13 @@ pub trait Integrator: Send {
         None
     }
 
+    /// Whether the state the last step produced is an interpolated point inside one of the
+    /// method's own steps (the adaptive pairs hand the observers sub-steps of a long step), not
+    /// a step end. The driver samples the invariants at step ends only.
+    fn interpolated(&self) -> bool {
+        false
+    }
+
     /// Advance one step from `cur`, writing the new state into `next` (`t`, `x`, `v` and
     /// `a = accelerations(x)` all valid on return). The step ends at `t_max` at the latest.
     /// Must not allocate.
