@@ -198,11 +198,16 @@ fn energy_on_non_smooth_walls() {
 /// modified Hamiltonian to keep the energy error bounded, and their local errors at a fixed
 /// tolerance add up along the run. Quarters of the run are taken in time (the step count is the
 /// controller's). Measured at rtol 1e-8 (second/first half): bdf 2.04, tr-bdf2 2.15, esdirk34
-/// 2.03, tsit45 2.01, dopri5 2.02, rk4-contact 1.44 (last quarter 1.6x the first): linear drift,
-/// asserted as last quarter >= 1.5x the first and second half above the first. dop853 (0.98) and
-/// rkn64 (1.21) show no resolvable drift over these 29 reflections: their per-step energy error
-/// at this tolerance is below the oscillating part (dop853 takes only 601 steps); asserted as
-/// ratio in [0.8, 1.5], i.e. neither drifting nor growing, which is measured, not structural.
+/// 2.03, tsit45 2.01, dopri5 2.02: linear drift, asserted as last quarter >= 1.5x the first and
+/// second half above the first. dop853 (0.98) and rkn64 (1.21) show no resolvable drift over
+/// these 29 reflections: their per-step energy error at this tolerance is below the oscillating
+/// part (dop853 takes only 601 steps); asserted as ratio in [0.8, 1.5], i.e. neither drifting
+/// nor growing, which is measured, not structural. rk4-contact (150,001 steps) stays at the
+/// rounding floor of the energy itself: each precompressed contact stores ~4e-3 J, so rounding
+/// its Bregman term costs ~1e-18 J, ~5e-14 of the 2.6e-5 J pulse, and the measured maxima are
+/// 4-5e-13 in every quarter; asserted as below 5e-12 (10x the floor: any resolvable drift
+/// fails it). Its "drift" of 1.44 measured earlier was rounding noise: it vanished when the
+/// energy sum was re-associated.
 #[test]
 fn energy_drifts_for_adaptive_smooth_walls() {
     let chain = paper_chain(8, 0.5)
@@ -240,8 +245,10 @@ fn energy_drifts_for_adaptive_smooth_walls() {
         );
         let ok = match m.info.name {
             "dop853" | "dop853-release" | "rkn64" => (0.8..=1.5).contains(&ratio),
-            "bdf" | "tr-bdf2" | "esdirk34" | "tsit45" | "dopri5" | "dopri5-release"
-            | "rk4-contact" => ratio > 1.0 && q[3] >= 1.5 * q[0],
+            "bdf" | "tr-bdf2" | "esdirk34" | "tsit45" | "dopri5" | "dopri5-release" => {
+                ratio > 1.0 && q[3] >= 1.5 * q[0]
+            }
+            "rk4-contact" => q.iter().all(|&e| e < 5e-12),
             other => panic!("no energy expectation stated for adaptive method {other}"),
         };
         if !ok {

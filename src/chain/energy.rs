@@ -9,23 +9,48 @@
 use super::law::{Hertz, Law, Power};
 use super::{Chain, ContactLaw};
 
+/// `sum f(i)` for `i in 0..m` with eight interleaved accumulators (term `i` into lane
+/// `i % 8`) combined pairwise: the compiler can vectorise it (a plain running sum is a chain
+/// of dependent adds, 4 cycles per term), and its rounding depends only on the terms, not on
+/// the SIMD level or on trailing zero terms.
+#[inline(always)]
+pub(crate) fn lane_sum(m: usize, mut f: impl FnMut(usize) -> f64) -> f64 {
+    let mut acc = [0.0f64; 8];
+    let full = m / 8 * 8;
+    let mut i = 0;
+    while i < full {
+        for (j, a) in acc.iter_mut().enumerate() {
+            *a += f(i + j);
+        }
+        i += 8;
+    }
+    for (j, a) in acc.iter_mut().enumerate().take(m - full) {
+        *a += f(full + j);
+    }
+    ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]))
+}
+
 impl Chain {
-    /// Potential energy stored in one contact of stiffness `k`, static overlap `d0`, at `d`.
-    fn contact_energy(&self, k: f64, d0: f64, d: f64) -> f64 {
-        let n = self.law.exponent();
+    /// Potential energy stored in one contact of stiffness `k`, static overlap `d0`, at `d`;
+    /// `inv_np1 = 1 / (n + 1)`. `PRE`: the chain is precompressed (Bregman form; for a
+    /// contact with `d0 = 0` it reduces to `V(d)` exactly).
+    #[inline(always)]
+    fn contact_energy<L: Law, const PRE: bool>(
+        law: L,
+        inv_np1: f64,
+        k: f64,
+        d0: f64,
+        d: f64,
+    ) -> f64 {
         // k d^{n+1} / (n+1) = k d d^n / (n+1): for Hertz d^{5/2} = d * d * sqrt(d), no powf.
         let v = |d: f64| {
             let d = d.max(0.0);
-            let dn = match self.law {
-                ContactLaw::Hertz => Hertz.pow_n(d),
-                ContactLaw::Power(p) => Power(p).pow_n(d),
-            };
-            k * d * dn / (n + 1.0)
+            k * d * law.pow_n(d) * inv_np1
         };
-        if d0 == 0.0 {
-            v(d)
+        if PRE {
+            v(d) - v(d0) - k * law.pow_n(d0.max(0.0)) * (d - d0)
         } else {
-            v(d) - v(d0) - self.contact_force(k, d0) * (d - d0)
+            v(d)
         }
     }
 
@@ -38,23 +63,55 @@ impl Chain {
     /// energy when beads from `active` on are at rest at zero displacement (their contacts sit
     /// at the static overlap and contribute exactly zero).
     pub fn potential_energy_prefix(&self, x: &[f64], active: usize) -> f64 {
-        let mut e = 0.0;
-        let n = self.len();
-        for i in 0..active.min(n - 1) {
-            e += self.contact_energy(self.stiffness[i], self.rest_overlap[i], self.overlap(x, i));
+        let level = crate::simd::level();
+        match (self.law, self.precompression != 0.0) {
+            (ContactLaw::Hertz, false) => {
+                crate::dispatch!(level, self.potential_prefix::<_, false>(Hertz, x, active))
+            }
+            (ContactLaw::Hertz, true) => {
+                crate::dispatch!(level, self.potential_prefix::<_, true>(Hertz, x, active))
+            }
+            (ContactLaw::Power(p), false) => self.potential_prefix::<_, false>(Power(p), x, active),
+            (ContactLaw::Power(p), true) => self.potential_prefix::<_, true>(Power(p), x, active),
         }
+    }
+
+    #[inline(always)]
+    fn potential_prefix<L: Law, const PRE: bool>(&self, law: L, x: &[f64], active: usize) -> f64 {
+        let n = self.len();
+        let m = active.min(n - 1);
+        let inv_np1 = 1.0 / (law.exponent() + 1.0);
+        let (k, d0, xl, xr) = (
+            &self.stiffness[..m],
+            &self.rest_overlap[..m],
+            &x[..m],
+            &x[1..m + 1],
+        );
+        let mut e = lane_sum(m, |i| {
+            Self::contact_energy::<L, PRE>(law, inv_np1, k[i], d0[i], (d0[i] + xl[i]) - xr[i])
+        });
+        // Walls: the Bregman form whenever the wall has a static overlap.
+        let wall = |k: f64, d0: f64, d: f64| {
+            if d0 == 0.0 {
+                Self::contact_energy::<L, false>(law, inv_np1, k, d0, d)
+            } else {
+                Self::contact_energy::<L, true>(law, inv_np1, k, d0, d)
+            }
+        };
         if let Some(w) = self.left_wall {
-            e += self.contact_energy(w.stiffness, w.rest_overlap, w.rest_overlap - x[0]);
+            e += wall(w.stiffness, w.rest_overlap, w.rest_overlap - x[0]);
         }
         if let Some(w) = self.right_wall {
-            e += self.contact_energy(w.stiffness, w.rest_overlap, w.rest_overlap + x[n - 1]);
+            e += wall(w.stiffness, w.rest_overlap, w.rest_overlap + x[n - 1]);
         }
         e
     }
 
     /// Kinetic energy, J.
     pub fn kinetic_energy(&self, v: &[f64]) -> f64 {
-        0.5 * self.mass.iter().zip(v).map(|(m, v)| m * v * v).sum::<f64>()
+        let a = v.len().min(self.len());
+        let (m, v) = (&self.mass[..a], &v[..a]);
+        0.5 * crate::dispatch!(crate::simd::level(), lane_sum(a, |i| m[i] * v[i] * v[i]))
     }
 
     /// Total energy, J.
@@ -65,11 +122,6 @@ impl Chain {
     /// Total energy when beads `active..N` are at rest at zero displacement, J.
     pub fn energy_prefix(&self, x: &[f64], v: &[f64], active: usize) -> f64 {
         let a = active.min(self.len());
-        0.5 * self.mass[..a]
-            .iter()
-            .zip(&v[..a])
-            .map(|(m, v)| m * v * v)
-            .sum::<f64>()
-            + self.potential_energy_prefix(x, a)
+        self.kinetic_energy(&v[..a]) + self.potential_energy_prefix(x, a)
     }
 }

@@ -101,7 +101,41 @@ impl Chain {
     /// Total momentum `sum m_i v_i`, kg m/s.
     /// With a shorter `v`, the momentum of the leading beads.
     pub fn momentum(&self, v: &[f64]) -> f64 {
-        self.mass.iter().zip(v).map(|(m, v)| m * v).sum()
+        let a = v.len().min(self.len());
+        let (m, v) = (&self.mass[..a], &v[..a]);
+        crate::dispatch!(crate::simd::level(), energy::lane_sum(a, |i| m[i] * v[i]))
+    }
+
+    /// True when some overlap among the contacts touching beads `0..active` (walls included)
+    /// exceeds `limit` times the smaller radius, or is NaN: one branch-free pass, so the
+    /// health check is cheap; [`Chain::largest_relative_overlap`] then says where.
+    pub fn overlap_beyond(&self, x: &[f64], active: usize, limit: f64) -> bool {
+        crate::dispatch!(
+            crate::simd::level(),
+            self.overlap_beyond_in(x, active, limit)
+        )
+    }
+
+    #[inline(always)]
+    fn overlap_beyond_in(&self, x: &[f64], active: usize, limit: f64) -> bool {
+        let n = self.len();
+        let m = active.min(n - 1);
+        let (d0, xl, xr) = (&self.rest_overlap[..m], &x[..m], &x[1..m + 1]);
+        let (rl, rr) = (&self.radius[..m], &self.radius[1..m + 1]);
+        let mut bad = false;
+        for i in 0..m {
+            let d = (d0[i] + xl[i]) - xr[i];
+            bad |= (d > limit * rl[i].min(rr[i])) | d.is_nan();
+        }
+        if let Some(w) = self.left_wall {
+            let d = w.rest_overlap - x[0];
+            bad |= (d > limit * self.radius[0]) | d.is_nan();
+        }
+        if let Some(w) = self.right_wall {
+            let d = w.rest_overlap + x[n - 1];
+            bad |= (d > limit * self.radius[n - 1]) | d.is_nan();
+        }
+        bad
     }
 
     /// Total mass, kg.

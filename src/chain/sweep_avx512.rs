@@ -36,11 +36,10 @@ unsafe fn hertz(k: __m512d, d: __m512d) -> __m512d {
     _mm512_mul_pd(k, _mm512_mul_pd(d, _mm512_sqrt_pd(d)))
 }
 
+/// The mask of the first `r` lanes, `r <= 8`.
 #[inline(always)]
-unsafe fn last_lane(v: __m512d) -> f64 {
-    let mut out = [0.0; 8];
-    _mm512_storeu_pd(out.as_mut_ptr(), v);
-    out[7]
+fn lanes(r: usize) -> __mmask8 {
+    ((1u32 << r) - 1) as __mmask8
 }
 
 /// One velocity-Verlet step over beads `0..hi` (see `velocity_verlet::fused`, whose results
@@ -64,7 +63,7 @@ pub(crate) unsafe fn velocity_verlet<const PRE: bool>(
     assert!(chain.inv_mass.len() >= n);
     let half_h = 0.5 * h;
     let drift = |i: usize| cur.x[i] + h * (cur.v[i] + half_h * cur.a[i]);
-    let mut f_prev = chain.left_boundary_force(law, drift(0));
+    let f_left = chain.left_boundary_force(law, drift(0));
     let f_right = if hi == n {
         chain.right_boundary_force(law, drift(n - 1))
     } else {
@@ -83,7 +82,7 @@ pub(crate) unsafe fn velocity_verlet<const PRE: bool>(
     );
     let hv = _mm512_set1_pd(h);
     let hh = _mm512_set1_pd(half_h);
-    let mut carry = _mm512_set1_pd(f_prev);
+    let mut carry = _mm512_set1_pd(f_left);
     // Chunk i..i+8 needs contacts i..i+8, i.e. beads up to i+8 < N, all below hi.
     let vend = hi.min(n - 1);
     let mut i = 0;
@@ -113,27 +112,38 @@ pub(crate) unsafe fn velocity_verlet<const PRE: bool>(
         carry = f;
         i += 8;
     }
-    if i > 0 {
-        f_prev = last_lane(carry);
-    }
-    // The remaining beads one at a time, the last one against the right boundary.
-    while i < hi {
-        let xi = drift(i);
-        let f = if i + 1 < n {
-            let mut d = xi - drift(i + 1);
-            if PRE {
-                d += chain.rest_overlap[i];
-            }
-            chain.stiffness[i] * (d.max(0.0) * d.max(0.0).sqrt())
-        } else {
-            f_right
-        };
-        let acc = (f_prev - f) * chain.inv_mass[i];
-        next.x[i] = xi;
-        next.a[i] = acc;
-        next.v[i] = (cur.v[i] + half_h * cur.a[i]) + half_h * acc;
-        f_prev = f;
-        i += 1;
+    // The remaining 1..=8 beads as one masked chunk; the last bead of the chain takes the
+    // right boundary force in place of a contact.
+    if i < hi {
+        let r = hi - i;
+        let m = lanes(r);
+        let mc = lanes(r.min(n - 1 - i)); // lanes with a contact on their right
+        let vh = _mm512_add_pd(
+            _mm512_maskz_loadu_pd(m, v.add(i)),
+            _mm512_mul_pd(hh, _mm512_maskz_loadu_pd(m, a.add(i))),
+        );
+        let xl = _mm512_add_pd(_mm512_maskz_loadu_pd(m, x.add(i)), _mm512_mul_pd(hv, vh));
+        let vh1 = _mm512_add_pd(
+            _mm512_maskz_loadu_pd(mc, v.add(i + 1)),
+            _mm512_mul_pd(hh, _mm512_maskz_loadu_pd(mc, a.add(i + 1))),
+        );
+        let xr = _mm512_add_pd(
+            _mm512_maskz_loadu_pd(mc, x.add(i + 1)),
+            _mm512_mul_pd(hv, vh1),
+        );
+        let mut d = _mm512_sub_pd(xl, xr);
+        if PRE {
+            d = _mm512_add_pd(d, _mm512_maskz_loadu_pd(mc, d0.add(i)));
+        }
+        let mut f = hertz(_mm512_maskz_loadu_pd(mc, k.add(i)), d);
+        if hi == n {
+            f = _mm512_mask_mov_pd(f, 1 << (n - 1 - i), _mm512_set1_pd(f_right));
+        }
+        let fl = shift_in(f, carry);
+        let acc = _mm512_mul_pd(_mm512_sub_pd(fl, f), _mm512_maskz_loadu_pd(m, inv_m.add(i)));
+        _mm512_mask_storeu_pd(xn.add(i), m, xl);
+        _mm512_mask_storeu_pd(an.add(i), m, acc);
+        _mm512_mask_storeu_pd(vn.add(i), m, _mm512_add_pd(vh, _mm512_mul_pd(hh, acc)));
     }
 }
 
@@ -157,7 +167,7 @@ pub(crate) unsafe fn kick_drift_stage<const PRE: bool>(
     assert!(chain.stiffness.len() + 1 >= n && chain.rest_overlap.len() + 1 >= n);
     assert!(chain.inv_mass.len() >= n);
     // Boundary forces from the displacements before this stage's drift.
-    let mut f_prev = chain.left_boundary_force(law, s.x[0]);
+    let f_left = chain.left_boundary_force(law, s.x[0]);
     let f_right = chain.right_boundary_force(law, s.x[n - 1]);
     let (x, v, a) = (s.x.as_mut_ptr(), s.v.as_mut_ptr(), s.a.as_mut_ptr());
     let (k, d0, inv_m) = (
@@ -168,7 +178,7 @@ pub(crate) unsafe fn kick_drift_stage<const PRE: bool>(
     let (kick, drift) = (c != 0.0, d != 0.0);
     let cv = _mm512_set1_pd(c);
     let dv = _mm512_set1_pd(d);
-    let mut carry = _mm512_set1_pd(f_prev);
+    let mut carry = _mm512_set1_pd(f_left);
     let vend = hi.min(n - 1);
     let mut i = 0;
     while i + 8 <= vend {
@@ -193,28 +203,29 @@ pub(crate) unsafe fn kick_drift_stage<const PRE: bool>(
         carry = f;
         i += 8;
     }
-    if i > 0 {
-        f_prev = last_lane(carry);
-    }
-    while i < hi {
-        let f = if i + 1 < n {
-            let mut dl = s.x[i] - s.x[i + 1];
-            if PRE {
-                dl += chain.rest_overlap[i];
-            }
-            chain.stiffness[i] * (dl.max(0.0) * dl.max(0.0).sqrt())
-        } else {
-            f_right
-        };
-        let acc = (f_prev - f) * chain.inv_mass[i];
-        s.a[i] = acc;
+    if i < hi {
+        let r = hi - i;
+        let m = lanes(r);
+        let mc = lanes(r.min(n - 1 - i));
+        let xl = _mm512_maskz_loadu_pd(m, x.add(i));
+        let mut dl = _mm512_sub_pd(xl, _mm512_maskz_loadu_pd(mc, x.add(i + 1)));
+        if PRE {
+            dl = _mm512_add_pd(dl, _mm512_maskz_loadu_pd(mc, d0.add(i)));
+        }
+        let mut f = hertz(_mm512_maskz_loadu_pd(mc, k.add(i)), dl);
+        if hi == n {
+            f = _mm512_mask_mov_pd(f, 1 << (n - 1 - i), _mm512_set1_pd(f_right));
+        }
+        let fl = shift_in(f, carry);
+        let acc = _mm512_mul_pd(_mm512_sub_pd(fl, f), _mm512_maskz_loadu_pd(m, inv_m.add(i)));
+        _mm512_mask_storeu_pd(a.add(i), m, acc);
+        let mut vi = _mm512_maskz_loadu_pd(m, v.add(i));
         if kick {
-            s.v[i] += c * acc;
+            vi = _mm512_add_pd(vi, _mm512_mul_pd(cv, acc));
+            _mm512_mask_storeu_pd(v.add(i), m, vi);
         }
         if drift {
-            s.x[i] += d * s.v[i];
+            _mm512_mask_storeu_pd(x.add(i), m, _mm512_add_pd(xl, _mm512_mul_pd(dv, vi)));
         }
-        f_prev = f;
-        i += 1;
     }
 }

@@ -131,9 +131,8 @@ pub fn check_state(
         ("displacement", &s.x),
         ("acceleration", &s.a),
     ] {
-        // A sum is finite iff every term is (barring overflow, itself a blow-up): one
-        // vectorised pass, and the position only when something is wrong.
-        if !vals[..active].iter().sum::<f64>().is_finite() {
+        // One branch-free (vectorised) pass, and the position only when something is wrong.
+        if !all_finite(&vals[..active]) {
             let i = vals.iter().position(|x| !x.is_finite()).unwrap_or(0);
             return Err(RunError::NonFinite {
                 quantity,
@@ -143,8 +142,11 @@ pub fn check_state(
             });
         }
     }
+    if !chain.overlap_beyond(&s.x, active, limits.overlap) {
+        return Ok(());
+    }
     let (rel, c) = chain.largest_relative_overlap(&s.x, active);
-    if rel > limits.overlap {
+    if rel > limits.overlap || rel.is_nan() {
         let n = chain.len();
         let contact = match c {
             usize::MAX => "the left wall contact (bead 1)".to_string(),
@@ -160,4 +162,11 @@ pub fn check_state(
         });
     }
     Ok(())
+}
+
+fn all_finite(v: &[f64]) -> bool {
+    crate::dispatch!(
+        crate::simd::level(),
+        v.iter().fold(true, |ok, x| ok & x.is_finite())
+    )
 }

@@ -111,15 +111,20 @@ impl Observer for Peaks {
         let (a0, a1, v0, v1) = (&p.a[..m], &c.a[..m], &p.v[..m], &c.v[..m]);
         // Events are rare: test blocks of beads branch-free (vectorised) and look at single
         // beads only in a block that has one.
-        const B: usize = 16;
-        let event = |i: usize| (a0[i] > 0.0) & (a1[i] <= 0.0) | (v0[i] < thr) & (v1[i] >= thr);
+        const B: usize = 32;
         let mut start = 0;
         while start < m {
             let end = (start + B).min(m);
-            let mut any = false;
-            for i in start..end {
-                any |= event(i);
-            }
+            let any = crate::dispatch!(
+                crate::simd::level(),
+                any_event(
+                    thr,
+                    &a0[start..end],
+                    &a1[start..end],
+                    &v0[start..end],
+                    &v1[start..end]
+                )
+            );
             if any {
                 for i in start..end {
                     if a0[i] > 0.0 && a1[i] <= 0.0 {
@@ -141,4 +146,16 @@ impl Observer for Peaks {
         }
         self.advance_front();
     }
+}
+
+/// Whether some bead of a block has a peak (`a` from `> 0` to `<= 0`) or an onset (`v`
+/// rising through `thr`) in the step: a branch-free OR over the block, which vectorises.
+#[inline(always)]
+fn any_event(thr: f64, a0: &[f64], a1: &[f64], v0: &[f64], v1: &[f64]) -> bool {
+    a0.iter()
+        .zip(a1)
+        .zip(v0.iter().zip(v1))
+        .fold(false, |any, ((&a0, &a1), (&v0, &v1))| {
+            any | ((a0 > 0.0) & (a1 <= 0.0)) | ((v0 < thr) & (v1 >= thr))
+        })
 }
