@@ -128,14 +128,14 @@ fn end_to_end(c: &mut Criterion) {
     });
     // The time-to-solution task of the performance issue: gamma = 1, N = 256, arrival time of
     // the leading peak at bead 100 to relative 1e-6 (reference 7.5823656528 ms, see
-    // tests/bead100.rs), only the peak observer. One iteration is one whole run.
-    for (method, dt, rtol) in BEAD100 {
-        let cfg = bead100_config(method, dt, rtol);
+    // tests/bead100.rs), peaks and invariants observed. One iteration is one whole run.
+    for (method, dt, rtol) in granchain::tasks::BEAD100_SETTINGS {
+        let cfg = granchain::tasks::bead100_config(method, dt, rtol);
         let r = cfg.resolve().unwrap();
-        let label = if dt > 0.0 {
-            format!("dt{dt:e}")
-        } else {
+        let label = if rtol > 0.0 {
             format!("rtol{rtol:e}")
+        } else {
+            format!("dt{dt:e}")
         };
         g.bench_function(format!("bead100/{method}/{label}"), |b| {
             b.iter(|| {
@@ -146,30 +146,6 @@ fn end_to_end(c: &mut Criterion) {
         });
     }
     g.finish();
-}
-
-/// Settings of the bead-100 task that reach relative 1e-6 (tests/bead100.rs checks each):
-/// (method, dt, rtol); dt = 0 for adaptive methods.
-const BEAD100: [(&str, f64, f64); 4] = [
-    ("pefrl", 6e-6, 0.0),
-    ("forest-ruth", 4e-6, 0.0),
-    ("velocity-verlet", 3e-7, 0.0),
-    ("rkn64", 0.0, 1e-7),
-];
-
-fn bead100_config(method: &str, dt: f64, rtol: f64) -> granchain::config::Config {
-    let mut cfg = granchain::config::Config::default();
-    cfg.chain.gamma = 1.0;
-    cfg.chain.beads = 256;
-    cfg.stop.peak_passed_bead = Some(100);
-    cfg.integrator.method = method.into();
-    if dt > 0.0 {
-        cfg.integrator.dt = dt;
-    }
-    if rtol > 0.0 {
-        cfg.integrator.rtol = rtol;
-    }
-    cfg
 }
 
 criterion_group! {

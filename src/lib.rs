@@ -34,5 +34,6 @@ pub mod state;
 pub mod study;
 pub mod suggest;
 pub mod sweep;
+pub mod tasks;
 pub mod theory;
 pub mod validation;
