@@ -279,3 +279,91 @@ fn splitting_methods_fast_paths_are_bitwise_equal() {
         }
     }
 }
+
+/// The Runge-Kutta and Runge-Kutta-Nyström engines: sweeping only the active region (and the
+/// prefix force kernel it uses) gives every bit of the full sweep, and the skipping is real.
+#[test]
+fn runge_kutta_engines_active_region_is_bitwise_the_full_sweep() {
+    use granchain::integrators::butcher::{RkMethod, RknMethod};
+    use granchain::integrators::{rk4, rkn4};
+    const STEPS: usize = 600;
+    for (name, chain) in chains() {
+        let n = chain.len();
+        let mut v = vec![0.0; n];
+        v[0] = 1.0;
+        let s0 = State::at_rest_with_velocities(&chain, v);
+        let make = |which: usize, skip: bool| -> Box<dyn Integrator> {
+            match which {
+                0 => Box::new(RkMethod::with_options(
+                    &rk4::ENTRY.info,
+                    rk4::tableau(),
+                    1e-7,
+                    skip,
+                )),
+                _ => Box::new(RknMethod::with_options(
+                    &rkn4::ENTRY.info,
+                    rkn4::tableau(),
+                    1e-7,
+                    skip,
+                )),
+            }
+        };
+        for which in 0..2 {
+            let run = |skip: bool| {
+                let mut m = make(which, skip);
+                m.start(&chain, &s0).unwrap();
+                let (mut cur, mut next) = (s0.clone(), State::zeros(n));
+                next.x.fill(3.0);
+                next.v.fill(3.0);
+                next.a.fill(3.0);
+                let mut c = Counters::default();
+                for _ in 0..STEPS {
+                    m.step(&chain, &cur, &mut next, f64::INFINITY, &mut c)
+                        .unwrap();
+                    std::mem::swap(&mut cur, &mut next);
+                }
+                (cur, m.active_len())
+            };
+            let (full, _) = run(false);
+            let (fast, active) = run(true);
+            let bits = |s: &State| -> Vec<u64> {
+                s.x.iter()
+                    .chain(&s.v)
+                    .chain(&s.a)
+                    .map(|x| x.to_bits())
+                    .collect()
+            };
+            assert_eq!(bits(&fast), bits(&full), "{name} engine {which}");
+            if n > 100 && chain.precompression == 0.0 {
+                let a = active.unwrap();
+                assert!(a < n, "{name} engine {which}: active {a} of {n}");
+            }
+        }
+    }
+}
+
+/// The prefix force kernel (used on active regions) equals the full kernel bit for bit on the
+/// beads it writes, for every prefix length, when the beads beyond are at rest at zero.
+#[test]
+fn prefix_force_kernel_is_bitwise_the_full_one() {
+    for (name, chain) in chains() {
+        let n = chain.len();
+        let messy = messy_state(&chain);
+        for m in (0..=n).filter(|m| *m < 20 || m % 7 == 0 || *m + 3 > n) {
+            let mut x = messy.x.clone();
+            x[m..].fill(0.0);
+            let mut full = vec![0.0; n];
+            chain.accelerations(&x, &mut full);
+            let mut got = vec![f64::NAN; n];
+            chain.accelerations_prefix(&x, &mut got, m);
+            for i in 0..m.min(n) {
+                assert_eq!(got[i].to_bits(), full[i].to_bits(), "{name} m {m} bead {i}");
+            }
+            // Beads beyond are left alone.
+            assert!(
+                got[m.min(n)..].iter().all(|a| a.is_nan()) || m >= n,
+                "{name} m {m}"
+            );
+        }
+    }
+}

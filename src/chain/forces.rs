@@ -32,6 +32,67 @@ impl Chain {
         }
     }
 
+    /// `a[0..m] = accelerations(x)[0..m]`, bitwise, when beads `m..N` of `x` are zero: the
+    /// force kernel restricted to the contacts `0..m` (contact `m - 1` sees bead `m`). The
+    /// explicit methods call it on their active region. Beads `m..N` of `a` are not written;
+    /// the caller knows they are zero (all of them from `m + 1` on, and bead `m` whenever bead
+    /// `m - 1` is at rest at zero too). `m >= N` is the full kernel.
+    pub fn accelerations_prefix(&self, x: &[f64], a: &mut [f64], m: usize) {
+        let n = self.len();
+        if m >= n {
+            return self.accelerations(x, a);
+        }
+        if m == 0 {
+            return;
+        }
+        let level = crate::simd::level();
+        let pre = self.precompression != 0.0;
+        #[cfg(target_arch = "x86_64")]
+        if level == crate::simd::Level::Avx512 && self.law == ContactLaw::Hertz {
+            // SAFETY: the level is never above what the CPU supports (`simd::level`).
+            unsafe {
+                if pre {
+                    super::sweep_avx512::accelerations_prefix::<true>(self, x, a, m);
+                } else {
+                    super::sweep_avx512::accelerations_prefix::<false>(self, x, a, m);
+                }
+            }
+            return;
+        }
+        match (self.law, pre) {
+            (ContactLaw::Hertz, false) => {
+                crate::dispatch!(level, self.prefix_kernel::<Hertz, false>(Hertz, x, a, m))
+            }
+            (ContactLaw::Hertz, true) => {
+                crate::dispatch!(level, self.prefix_kernel::<Hertz, true>(Hertz, x, a, m))
+            }
+            (ContactLaw::Power(p), false) => self.prefix_kernel::<Power, false>(Power(p), x, a, m),
+            (ContactLaw::Power(p), true) => self.prefix_kernel::<Power, true>(Power(p), x, a, m),
+        }
+    }
+
+    /// [`Chain::accelerations_prefix`] for `0 < m < N`: the kernel below on beads `0..m`.
+    #[inline(always)]
+    fn prefix_kernel<L: Law, const PRE: bool>(&self, law: L, x: &[f64], a: &mut [f64], m: usize) {
+        let k = &self.stiffness[..m];
+        let d0 = &self.rest_overlap[..m];
+        let inv_m = &self.inv_mass[..m];
+        let (x_l, x_r) = (&x[..m], &x[1..m + 1]);
+        let a = &mut a[..m];
+        let f_left = self.left_boundary_force(law, x[0]);
+        for i in 0..m {
+            let mut d = x_l[i] - x_r[i];
+            if PRE {
+                d += d0[i];
+            }
+            a[i] = k[i] * law.pow_n(d.max(0.0));
+        }
+        for i in (1..m).rev() {
+            a[i] = (a[i - 1] - a[i]) * inv_m[i];
+        }
+        a[0] = (f_left - a[0]) * inv_m[0];
+    }
+
     /// Force pushing bead 1 to the right from its left side (wall contact and/or the external
     /// force holding the precompression), for its displacement `x0`.
     #[inline(always)]

@@ -229,3 +229,52 @@ pub(crate) unsafe fn kick_drift_stage<const PRE: bool>(
         }
     }
 }
+
+/// `a[0..m] = accelerations(x)[0..m]` for `m < N` (beads `m..N` of `x` zero; contact `m - 1`
+/// sees bead `m`), bit for bit the portable prefix kernel.
+///
+/// # Safety
+/// The CPU must support AVX-512F.
+#[target_feature(enable = "avx512f")]
+pub(crate) unsafe fn accelerations_prefix<const PRE: bool>(
+    chain: &Chain,
+    x: &[f64],
+    a: &mut [f64],
+    m: usize,
+) {
+    let law = super::law::Hertz;
+    let n = chain.len();
+    assert!(m < n && x.len() == n && a.len() >= m);
+    assert!(chain.stiffness.len() + 1 >= n && chain.rest_overlap.len() + 1 >= n);
+    assert!(chain.inv_mass.len() >= n);
+    let f_left = chain.left_boundary_force(law, x[0]);
+    let (xp, ap) = (x.as_ptr(), a.as_mut_ptr());
+    let (k, d0, inv_m) = (
+        chain.stiffness.as_ptr(),
+        chain.rest_overlap.as_ptr(),
+        chain.inv_mass.as_ptr(),
+    );
+    let mut carry = _mm512_set1_pd(f_left);
+    let mut i = 0;
+    // m < n: every bead i < m has a contact on its right.
+    while i < m {
+        let r = (m - i).min(8);
+        let mk = lanes(r);
+        let mut dl = _mm512_sub_pd(
+            _mm512_maskz_loadu_pd(mk, xp.add(i)),
+            _mm512_maskz_loadu_pd(mk, xp.add(i + 1)),
+        );
+        if PRE {
+            dl = _mm512_add_pd(dl, _mm512_maskz_loadu_pd(mk, d0.add(i)));
+        }
+        let f = hertz(_mm512_maskz_loadu_pd(mk, k.add(i)), dl);
+        let fl = shift_in(f, carry);
+        let acc = _mm512_mul_pd(
+            _mm512_sub_pd(fl, f),
+            _mm512_maskz_loadu_pd(mk, inv_m.add(i)),
+        );
+        _mm512_mask_storeu_pd(ap.add(i), mk, acc);
+        carry = f;
+        i += 8;
+    }
+}

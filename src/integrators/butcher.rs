@@ -15,7 +15,13 @@
 //! `next.a`, which the next step's first stage reuses. So `s` evaluations per step. Scratch
 //! (one velocity and one acceleration vector per stage) is allocated in `start`, never in
 //! `step`.
+//!
+//! Active region ([`super::active`]): when beads `active..N` of `cur` are exactly zero, stage
+//! `i`'s force can set in motion at most bead `active + i - 1`, so every array of the step is
+//! zero from bead `active + s` on; the engines sweep beads `0..min(active + s, N)` only, with
+//! the same operations per bead (bitwise the full sweep; tests/simd.rs).
 
+use super::active::ActiveRegion;
 use super::{Counters, Integrator, MethodInfo, StepClock};
 use crate::chain::Chain;
 use crate::error::RunError;
@@ -95,10 +101,22 @@ pub struct RkMethod {
     vs: Vec<Vec<f64>>,
     /// Stage accelerations `A_i`.
     fs: Vec<Vec<f64>>,
+    region: ActiveRegion,
+    skip_inactive: bool,
 }
 
 impl RkMethod {
     pub fn new(info: &'static MethodInfo, tab: ButcherTableau, dt: f64) -> Self {
+        Self::with_options(info, tab, dt, true)
+    }
+
+    /// `skip_inactive = false` sweeps every bead (for tests comparing the two).
+    pub fn with_options(
+        info: &'static MethodInfo,
+        tab: ButcherTableau,
+        dt: f64,
+        skip_inactive: bool,
+    ) -> Self {
         RkMethod {
             info,
             tab,
@@ -106,6 +124,8 @@ impl RkMethod {
             clock: None,
             vs: Vec::new(),
             fs: Vec::new(),
+            region: ActiveRegion::default(),
+            skip_inactive,
         }
     }
 
@@ -125,7 +145,12 @@ impl Integrator for RkMethod {
     fn start(&mut self, chain: &Chain, state: &State) -> Result<(), RunError> {
         self.clock = Some(StepClock::new(state.t, self.dt));
         self.ensure_scratch(chain.len());
+        self.region = ActiveRegion::start(state);
         Ok(())
+    }
+
+    fn active_len(&self) -> Option<usize> {
+        self.skip_inactive.then_some(self.region.active)
     }
 
     fn step(
@@ -137,21 +162,33 @@ impl Integrator for RkMethod {
         counters: &mut Counters,
     ) -> Result<(), RunError> {
         self.ensure_scratch(chain.len()); // no-op after `start`
+        if self.clock.is_none() {
+            self.region = ActiveRegion::start(cur);
+        }
         let clock = self
             .clock
             .get_or_insert_with(|| StepClock::new(cur.t, self.dt));
         let (h, t_new) = clock.next_step(cur.t, t_max);
         let s = self.tab.stages();
+        let n = chain.len();
+        let hi = if self.skip_inactive {
+            (self.region.active + s).min(n)
+        } else {
+            n
+        };
+        // Beads hi.. of `next` are zero (stage positions are formed in `next.x`); the stage
+        // arrays were never written beyond any earlier `hi`, and `hi` never shrinks.
+        self.region.prepare(next, hi);
+        let (x0, v0, a0) = (&cur.x[..hi], &cur.v[..hi], &cur.a[..hi]);
         for i in 1..s {
             let row = &self.tab.a[i];
             let (vs_done, vs_rest) = self.vs.split_at_mut(i);
-            let vi = &mut vs_rest[0];
+            let vi = &mut vs_rest[0][..hi];
             let w = h * row[0];
-            for ((xn, vn), ((&x, &v), &a)) in next
-                .x
+            for ((xn, vn), ((&x, &v), &a)) in next.x[..hi]
                 .iter_mut()
                 .zip(vi.iter_mut())
-                .zip(cur.x.iter().zip(&cur.v).zip(&cur.a))
+                .zip(x0.iter().zip(v0).zip(a0))
             {
                 *xn = x + w * v;
                 *vn = v + w * a;
@@ -161,25 +198,23 @@ impl Integrator for RkMethod {
                 if w == 0.0 {
                     continue;
                 }
-                for ((xn, vn), (&vk, &ak)) in next
-                    .x
+                for ((xn, vn), (&vk, &ak)) in next.x[..hi]
                     .iter_mut()
                     .zip(vi.iter_mut())
-                    .zip(vs_done[k].iter().zip(&self.fs[k]))
+                    .zip(vs_done[k][..hi].iter().zip(&self.fs[k][..hi]))
                 {
                     *xn += w * vk;
                     *vn += w * ak;
                 }
             }
-            chain.accelerations(&next.x, &mut self.fs[i]);
+            chain.accelerations_prefix(&next.x, &mut self.fs[i], hi);
         }
         let b = &self.tab.b;
         let w = h * b[0];
-        let it = next
-            .x
+        let it = next.x[..hi]
             .iter_mut()
-            .zip(next.v.iter_mut())
-            .zip(cur.x.iter().zip(&cur.v).zip(&cur.a));
+            .zip(next.v[..hi].iter_mut())
+            .zip(x0.iter().zip(v0).zip(a0));
         for ((xn, vn), ((&x, &v), &a)) in it {
             *xn = x + w * v;
             *vn = v + w * a;
@@ -189,17 +224,19 @@ impl Integrator for RkMethod {
             if w == 0.0 {
                 continue;
             }
-            for ((xn, vn), (&vk, &ak)) in next
-                .x
+            for ((xn, vn), (&vk, &ak)) in next.x[..hi]
                 .iter_mut()
-                .zip(next.v.iter_mut())
-                .zip(self.vs[k].iter().zip(&self.fs[k]))
+                .zip(next.v[..hi].iter_mut())
+                .zip(self.vs[k][..hi].iter().zip(&self.fs[k][..hi]))
             {
                 *xn += w * vk;
                 *vn += w * ak;
             }
         }
-        chain.accelerations(&next.x, &mut next.a);
+        chain.accelerations_prefix(&next.x, &mut next.a, hi);
+        if self.skip_inactive {
+            self.region.grow(&next.x, &next.v, &next.a, hi);
+        }
         next.t = t_new;
         counters.steps += 1;
         counters.force_evaluations += s as u64;
@@ -215,16 +252,30 @@ pub struct RknMethod {
     clock: Option<StepClock>,
     /// Stage accelerations `F_i`.
     fs: Vec<Vec<f64>>,
+    region: ActiveRegion,
+    skip_inactive: bool,
 }
 
 impl RknMethod {
     pub fn new(info: &'static MethodInfo, tab: NystromTableau, dt: f64) -> Self {
+        Self::with_options(info, tab, dt, true)
+    }
+
+    /// `skip_inactive = false` sweeps every bead (for tests comparing the two).
+    pub fn with_options(
+        info: &'static MethodInfo,
+        tab: NystromTableau,
+        dt: f64,
+        skip_inactive: bool,
+    ) -> Self {
         RknMethod {
             info,
             tab,
             dt,
             clock: None,
             fs: Vec::new(),
+            region: ActiveRegion::default(),
+            skip_inactive,
         }
     }
 
@@ -243,7 +294,12 @@ impl Integrator for RknMethod {
     fn start(&mut self, chain: &Chain, state: &State) -> Result<(), RunError> {
         self.clock = Some(StepClock::new(state.t, self.dt));
         self.ensure_scratch(chain.len());
+        self.region = ActiveRegion::start(state);
         Ok(())
+    }
+
+    fn active_len(&self) -> Option<usize> {
+        self.skip_inactive.then_some(self.region.active)
     }
 
     fn step(
@@ -255,17 +311,27 @@ impl Integrator for RknMethod {
         counters: &mut Counters,
     ) -> Result<(), RunError> {
         self.ensure_scratch(chain.len()); // no-op after `start`
+        if self.clock.is_none() {
+            self.region = ActiveRegion::start(cur);
+        }
         let clock = self
             .clock
             .get_or_insert_with(|| StepClock::new(cur.t, self.dt));
         let (h, t_new) = clock.next_step(cur.t, t_max);
         let h2 = h * h;
         let s = self.tab.stages();
+        let n = chain.len();
+        let hi = if self.skip_inactive {
+            (self.region.active + s).min(n)
+        } else {
+            n
+        };
+        self.region.prepare(next, hi);
+        let (x0, v0, a0) = (&cur.x[..hi], &cur.v[..hi], &cur.a[..hi]);
         for i in 1..s {
             let row = &self.tab.abar[i];
             let (wv, wa) = (self.tab.c[i] * h, h2 * row[0]);
-            for (xn, ((&x, &v), &a)) in next.x.iter_mut().zip(cur.x.iter().zip(&cur.v).zip(&cur.a))
-            {
+            for (xn, ((&x, &v), &a)) in next.x[..hi].iter_mut().zip(x0.iter().zip(v0).zip(a0)) {
                 *xn = x + wv * v + wa * a;
             }
             let (fs_done, fs_rest) = self.fs.split_at_mut(i);
@@ -274,32 +340,38 @@ impl Integrator for RknMethod {
                 if w == 0.0 {
                     continue;
                 }
-                for (xn, &fk) in next.x.iter_mut().zip(&fs_done[k]) {
+                for (xn, &fk) in next.x[..hi].iter_mut().zip(&fs_done[k][..hi]) {
                     *xn += w * fk;
                 }
             }
-            chain.accelerations(&next.x, &mut fs_rest[0]);
+            chain.accelerations_prefix(&next.x, &mut fs_rest[0], hi);
         }
         let (wa, wb) = (h2 * self.tab.bbar[0], h * self.tab.b[0]);
-        let it = next
-            .x
+        let it = next.x[..hi]
             .iter_mut()
-            .zip(next.v.iter_mut())
-            .zip(cur.x.iter().zip(&cur.v).zip(&cur.a));
+            .zip(next.v[..hi].iter_mut())
+            .zip(x0.iter().zip(v0).zip(a0));
         for ((xn, vn), ((&x, &v), &a)) in it {
             *xn = x + h * v + wa * a;
             *vn = v + wb * a;
         }
         for k in 1..s {
             let (wa, wb) = (h2 * self.tab.bbar[k], h * self.tab.b[k]);
-            for ((xn, vn), &fk) in next.x.iter_mut().zip(next.v.iter_mut()).zip(&self.fs[k]) {
+            for ((xn, vn), &fk) in next.x[..hi]
+                .iter_mut()
+                .zip(next.v[..hi].iter_mut())
+                .zip(&self.fs[k][..hi])
+            {
                 if wa != 0.0 {
                     *xn += wa * fk;
                 }
                 *vn += wb * fk;
             }
         }
-        chain.accelerations(&next.x, &mut next.a);
+        chain.accelerations_prefix(&next.x, &mut next.a, hi);
+        if self.skip_inactive {
+            self.region.grow(&next.x, &next.v, &next.a, hi);
+        }
         next.t = t_new;
         counters.steps += 1;
         counters.force_evaluations += s as u64;
