@@ -104,6 +104,15 @@ impl Observer for Peaks {
     }
 
     fn observe(&mut self, _chain: &Chain, view: &StepView) {
+        // One dispatch per step: the whole scan is compiled for the widest SIMD level.
+        crate::dispatch!(crate::simd::level(), self.scan(view));
+        self.advance_front();
+    }
+}
+
+impl Peaks {
+    #[inline(always)]
+    fn scan(&mut self, view: &StepView) {
         let (p, c) = (view.prev, view.cur);
         let h = view.h();
         let thr = self.threshold;
@@ -115,17 +124,8 @@ impl Observer for Peaks {
         let mut start = 0;
         while start < m {
             let end = (start + B).min(m);
-            let any = crate::dispatch!(
-                crate::simd::level(),
-                any_event(
-                    thr,
-                    &a0[start..end],
-                    &a1[start..end],
-                    &v0[start..end],
-                    &v1[start..end]
-                )
-            );
-            if any {
+            let r = start..end;
+            if any_event(thr, &a0[r.clone()], &a1[r.clone()], &v0[r.clone()], &v1[r]) {
                 for i in start..end {
                     if a0[i] > 0.0 && a1[i] <= 0.0 {
                         let (th, vmax) = hermite::maximum(v0[i], a0[i], v1[i], a1[i], h);
@@ -144,7 +144,6 @@ impl Observer for Peaks {
             }
             start = end;
         }
-        self.advance_front();
     }
 }
 
