@@ -186,6 +186,18 @@ impl Chain {
             }
             return;
         }
+        #[cfg(target_arch = "x86_64")]
+        if level == crate::simd::Level::Avx2 && self.law == ContactLaw::Hertz {
+            // SAFETY: as above.
+            unsafe {
+                if pre {
+                    super::sweep_avx2::kick_drift_stage::<true>(self, s, c, d, hi);
+                } else {
+                    super::sweep_avx2::kick_drift_stage::<false>(self, s, c, d, hi);
+                }
+            }
+            return;
+        }
         match (self.law, pre) {
             (ContactLaw::Hertz, false) => {
                 crate::dispatch!(level, self.stage::<Hertz, false>(Hertz, s, c, d, hi, f))

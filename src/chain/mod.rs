@@ -16,6 +16,8 @@ mod jacobian;
 pub mod law;
 pub mod material;
 #[cfg(target_arch = "x86_64")]
+pub(crate) mod sweep_avx2;
+#[cfg(target_arch = "x86_64")]
 pub(crate) mod sweep_avx512;
 
 pub use builder::{sphere_mass as builder_sphere_mass, ChainBuilder, Segment};

@@ -86,19 +86,31 @@ pub(crate) unsafe fn velocity_verlet<const PRE: bool>(
     // Chunk i..i+8 needs contacts i..i+8, i.e. beads up to i+8 < N, all below hi.
     let vend = hi.min(n - 1);
     let mut i = 0;
-    while i + 8 <= vend {
-        // Drift of beads i..i+8 and (recomputed, same bits) of i+1..i+9: cheaper than
-        // shuffling the next chunk's drift in, and it keeps the bounds simple.
+    // Half-kicked velocities and drifted positions of the current chunk, carried from the
+    // previous iteration, which formed them as its "next" chunk.
+    let drift8 = |i: usize, m: __mmask8| {
         let vh = _mm512_add_pd(
-            _mm512_loadu_pd(v.add(i)),
-            _mm512_mul_pd(hh, _mm512_loadu_pd(a.add(i))),
+            _mm512_maskz_loadu_pd(m, v.add(i)),
+            _mm512_mul_pd(hh, _mm512_maskz_loadu_pd(m, a.add(i))),
         );
-        let xl = _mm512_add_pd(_mm512_loadu_pd(x.add(i)), _mm512_mul_pd(hv, vh));
-        let vh1 = _mm512_add_pd(
-            _mm512_loadu_pd(v.add(i + 1)),
-            _mm512_mul_pd(hh, _mm512_loadu_pd(a.add(i + 1))),
-        );
-        let xr = _mm512_add_pd(_mm512_loadu_pd(x.add(i + 1)), _mm512_mul_pd(hv, vh1));
+        (
+            vh,
+            _mm512_add_pd(_mm512_maskz_loadu_pd(m, x.add(i)), _mm512_mul_pd(hv, vh)),
+        )
+    };
+    let (mut vh, mut xl) = if vend >= 8 {
+        drift8(0, 0xff)
+    } else {
+        (_mm512_setzero_pd(), _mm512_setzero_pd())
+    };
+    while i + 8 <= vend {
+        // Bead i+8 exists (i + 8 <= vend < N); lanes from N on are masked to zero.
+        let (vh_next, xl_next) = drift8(i + 8, lanes((n - i - 8).min(8)));
+        // Beads i+1..i+9: [xl_1 .. xl_7, next_0].
+        let xr = _mm512_castsi512_pd(_mm512_alignr_epi64::<1>(
+            _mm512_castpd_si512(xl_next),
+            _mm512_castpd_si512(xl),
+        ));
         let mut d = _mm512_sub_pd(xl, xr);
         if PRE {
             d = _mm512_add_pd(d, _mm512_loadu_pd(d0.add(i)));
@@ -110,6 +122,7 @@ pub(crate) unsafe fn velocity_verlet<const PRE: bool>(
         _mm512_storeu_pd(an.add(i), acc);
         _mm512_storeu_pd(vn.add(i), _mm512_add_pd(vh, _mm512_mul_pd(hh, acc)));
         carry = f;
+        (vh, xl) = (vh_next, xl_next);
         i += 8;
     }
     // The remaining 1..=8 beads as one masked chunk; the last bead of the chain takes the

@@ -177,6 +177,18 @@ pub fn fused_step_at(
         }
         return;
     }
+    #[cfg(target_arch = "x86_64")]
+    if level == Level::Avx2 && chain.law == ContactLaw::Hertz {
+        // SAFETY: as above.
+        unsafe {
+            if pre {
+                crate::chain::sweep_avx2::velocity_verlet::<true>(chain, h, cur, next, hi);
+            } else {
+                crate::chain::sweep_avx2::velocity_verlet::<false>(chain, h, cur, next, hi);
+            }
+        }
+        return;
+    }
     match (chain.law, pre) {
         (ContactLaw::Hertz, false) => crate::dispatch!(
             level,
