@@ -20,6 +20,19 @@ impl Chain {
     /// [`Chain::accelerations`] compiled for a chosen SIMD level (tests compare the levels).
     pub fn accelerations_at(&self, level: crate::simd::Level, x: &[f64], a: &mut [f64]) {
         let precompressed = self.precompression != 0.0;
+        #[cfg(target_arch = "x86_64")]
+        if level == crate::simd::Level::Avx512 && self.law == ContactLaw::Hertz {
+            // SAFETY: the level is never above what the CPU supports (`simd::level`).
+            unsafe {
+                let n = self.len();
+                if precompressed {
+                    super::sweep_avx512::accelerations::<true>(self, x, a, n);
+                } else {
+                    super::sweep_avx512::accelerations::<false>(self, x, a, n);
+                }
+            }
+            return;
+        }
         match (self.law, precompressed) {
             (ContactLaw::Hertz, false) => {
                 crate::dispatch!(level, self.kernel::<Hertz, false>(Hertz, x, a))
@@ -52,9 +65,9 @@ impl Chain {
             // SAFETY: the level is never above what the CPU supports (`simd::level`).
             unsafe {
                 if pre {
-                    super::sweep_avx512::accelerations_prefix::<true>(self, x, a, m);
+                    super::sweep_avx512::accelerations::<true>(self, x, a, m);
                 } else {
-                    super::sweep_avx512::accelerations_prefix::<false>(self, x, a, m);
+                    super::sweep_avx512::accelerations::<false>(self, x, a, m);
                 }
             }
             return;

@@ -243,13 +243,14 @@ pub(crate) unsafe fn kick_drift_stage<const PRE: bool>(
     }
 }
 
-/// `a[0..m] = accelerations(x)[0..m]` for `m < N` (beads `m..N` of `x` zero; contact `m - 1`
-/// sees bead `m`), bit for bit the portable prefix kernel.
+/// `a[0..m] = accelerations(x)[0..m]`, bit for bit the portable kernels: for `m = N` the whole
+/// force kernel, for `m < N` its prefix (beads `m..N` of `x` zero; contact `m - 1` sees bead
+/// `m`).
 ///
 /// # Safety
 /// The CPU must support AVX-512F.
 #[target_feature(enable = "avx512f")]
-pub(crate) unsafe fn accelerations_prefix<const PRE: bool>(
+pub(crate) unsafe fn accelerations<const PRE: bool>(
     chain: &Chain,
     x: &[f64],
     a: &mut [f64],
@@ -257,10 +258,11 @@ pub(crate) unsafe fn accelerations_prefix<const PRE: bool>(
 ) {
     let law = super::law::Hertz;
     let n = chain.len();
-    assert!(m < n && x.len() == n && a.len() >= m);
+    assert!(m <= n && x.len() == n && a.len() >= m && n >= 1);
     assert!(chain.stiffness.len() + 1 >= n && chain.rest_overlap.len() + 1 >= n);
     assert!(chain.inv_mass.len() >= n);
     let f_left = chain.left_boundary_force(law, x[0]);
+    let f_right = chain.right_boundary_force(law, x[n - 1]);
     let (xp, ap) = (x.as_ptr(), a.as_mut_ptr());
     let (k, d0, inv_m) = (
         chain.stiffness.as_ptr(),
@@ -269,18 +271,21 @@ pub(crate) unsafe fn accelerations_prefix<const PRE: bool>(
     );
     let mut carry = _mm512_set1_pd(f_left);
     let mut i = 0;
-    // m < n: every bead i < m has a contact on its right.
     while i < m {
         let r = (m - i).min(8);
         let mk = lanes(r);
+        let mc = lanes(r.min(n - 1 - i)); // lanes with a contact on their right
         let mut dl = _mm512_sub_pd(
             _mm512_maskz_loadu_pd(mk, xp.add(i)),
-            _mm512_maskz_loadu_pd(mk, xp.add(i + 1)),
+            _mm512_maskz_loadu_pd(mc, xp.add(i + 1)),
         );
         if PRE {
-            dl = _mm512_add_pd(dl, _mm512_maskz_loadu_pd(mk, d0.add(i)));
+            dl = _mm512_add_pd(dl, _mm512_maskz_loadu_pd(mc, d0.add(i)));
         }
-        let f = hertz(_mm512_maskz_loadu_pd(mk, k.add(i)), dl);
+        let mut f = hertz(_mm512_maskz_loadu_pd(mc, k.add(i)), dl);
+        if i + r == n {
+            f = _mm512_mask_mov_pd(f, 1 << (n - 1 - i), _mm512_set1_pd(f_right));
+        }
         let fl = shift_in(f, carry);
         let acc = _mm512_mul_pd(
             _mm512_sub_pd(fl, f),
