@@ -367,3 +367,140 @@ fn prefix_force_kernel_is_bitwise_the_full_one() {
         }
     }
 }
+
+/// The Runge-Kutta engines' one-pass stage combinations give the bits of the textbook
+/// passes (one pass per term, zero weights skipped; the RKN velocity adds every term).
+// The textbook passes index several arrays per bead, as the engines used to.
+#[allow(clippy::needless_range_loop)]
+#[test]
+fn runge_kutta_engines_are_bitwise_the_textbook_passes() {
+    use granchain::integrators::butcher::{RkMethod, RknMethod};
+    use granchain::integrators::{rk4, rkn4};
+    const STEPS: usize = 300;
+    let dt = 1e-7;
+    for (name, chain) in chains() {
+        let n = chain.len();
+        let messy = messy_state(&chain);
+        let run = |mut m: Box<dyn Integrator>| {
+            m.start(&chain, &messy).unwrap();
+            let (mut cur, mut next) = (messy.clone(), State::zeros(n));
+            let mut c = Counters::default();
+            for _ in 0..STEPS {
+                m.step(&chain, &cur, &mut next, f64::INFINITY, &mut c)
+                    .unwrap();
+                std::mem::swap(&mut cur, &mut next);
+            }
+            cur
+        };
+        let bits = |s: &State| -> Vec<u64> {
+            s.x.iter()
+                .chain(&s.v)
+                .chain(&s.a)
+                .map(|x| x.to_bits())
+                .collect()
+        };
+        // Runge-Kutta 4 on (x, v)' = (v, a(x)).
+        let tab = rk4::tableau();
+        let st = tab.b.len();
+        let mut p = messy.clone();
+        let (mut vs, mut fs) = (vec![vec![0.0; n]; st], vec![vec![0.0; n]; st]);
+        for k in 0..STEPS {
+            let h = (k + 1) as f64 * dt - k as f64 * dt;
+            let mut x = vec![0.0; n];
+            for i in 1..st {
+                for j in 0..n {
+                    x[j] = p.x[j] + h * tab.a[i][0] * p.v[j];
+                    vs[i][j] = p.v[j] + h * tab.a[i][0] * p.a[j];
+                }
+                for q in 1..i {
+                    let w = h * tab.a[i][q];
+                    if w != 0.0 {
+                        for j in 0..n {
+                            x[j] += w * vs[q][j];
+                            vs[i][j] += w * fs[q][j];
+                        }
+                    }
+                }
+                chain.accelerations(&x, &mut fs[i]);
+            }
+            let mut v = vec![0.0; n];
+            for j in 0..n {
+                x[j] = p.x[j] + h * tab.b[0] * p.v[j];
+                v[j] = p.v[j] + h * tab.b[0] * p.a[j];
+            }
+            for q in 1..st {
+                let w = h * tab.b[q];
+                if w != 0.0 {
+                    for j in 0..n {
+                        x[j] += w * vs[q][j];
+                        v[j] += w * fs[q][j];
+                    }
+                }
+            }
+            chain.accelerations(&x, &mut p.a);
+            p.x = x;
+            p.v = v;
+        }
+        let got = run(Box::new(RkMethod::new(
+            &rk4::ENTRY.info,
+            rk4::tableau(),
+            dt,
+        )));
+        assert_eq!(
+            bits(&got),
+            bits(&p),
+            "{name}: rk4 engine vs textbook passes"
+        );
+        // Runge-Kutta-Nystrom 4.
+        let tab = rkn4::tableau();
+        let st = tab.b.len();
+        let mut p = messy.clone();
+        let mut fs = vec![vec![0.0; n]; st];
+        for k in 0..STEPS {
+            let h = (k + 1) as f64 * dt - k as f64 * dt;
+            let h2 = h * h;
+            let mut x = vec![0.0; n];
+            for i in 1..st {
+                for j in 0..n {
+                    x[j] = p.x[j] + tab.c[i] * h * p.v[j] + h2 * tab.abar[i][0] * p.a[j];
+                }
+                for q in 1..i {
+                    let w = h2 * tab.abar[i][q];
+                    if w != 0.0 {
+                        for j in 0..n {
+                            x[j] += w * fs[q][j];
+                        }
+                    }
+                }
+                chain.accelerations(&x, &mut fs[i]);
+            }
+            let mut v = vec![0.0; n];
+            for j in 0..n {
+                x[j] = p.x[j] + h * p.v[j] + h2 * tab.bbar[0] * p.a[j];
+                v[j] = p.v[j] + h * tab.b[0] * p.a[j];
+            }
+            for q in 1..st {
+                let (wa, wb) = (h2 * tab.bbar[q], h * tab.b[q]);
+                for j in 0..n {
+                    if wa != 0.0 {
+                        x[j] += wa * fs[q][j];
+                    }
+                    v[j] += wb * fs[q][j];
+                }
+            }
+            chain.accelerations(&x, &mut p.a);
+            p.x = x;
+            p.v = v;
+        }
+        let got = run(Box::new(RknMethod::new(
+            &rkn4::ENTRY.info,
+            rkn4::tableau(),
+            dt,
+        )));
+        assert_eq!(
+            bits(&got),
+            bits(&p),
+            "{name}: rkn4 engine vs textbook passes"
+        );
+    }
+}

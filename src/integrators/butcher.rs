@@ -85,6 +85,64 @@ impl NystromTableau {
 }
 
 /// Per-stage scratch vectors; index 0 is unused (stage 1 lives in `cur`).
+/// Most terms a stage or step combination has here: the base, `v` or `a`, and one per stage.
+const MAX_TERMS: usize = 16;
+
+/// A linear combination `out[j] = ((first[j] + w_1 t_1[j]) + w_2 t_2[j]) + ...`, added in
+/// this order (the bits of adding one term per pass), over `out.len()` beads in one pass,
+/// eight beads at a time so that it vectorises, compiled for the widest SIMD level.
+fn combine(out: &mut [f64], first: &[f64], terms: &[(f64, &[f64])]) {
+    crate::dispatch!(crate::simd::level(), combine_in(out, first, terms))
+}
+
+#[inline(always)]
+fn combine_in(out: &mut [f64], first: &[f64], terms: &[(f64, &[f64])]) {
+    let len = out.len();
+    let first = &first[..len];
+    let mut j = 0;
+    while j + 8 <= len {
+        let mut acc = [0.0f64; 8];
+        acc.copy_from_slice(&first[j..j + 8]);
+        for &(w, t) in terms {
+            let t = &t[j..j + 8];
+            for l in 0..8 {
+                acc[l] += w * t[l];
+            }
+        }
+        out[j..j + 8].copy_from_slice(&acc);
+        j += 8;
+    }
+    for j in j..len {
+        let mut acc = first[j];
+        for &(w, t) in terms {
+            acc += w * t[j];
+        }
+        out[j] = acc;
+    }
+}
+
+/// A fixed-capacity list of combination terms (no allocation in `step`).
+struct Terms<'a> {
+    items: [(f64, &'a [f64]); MAX_TERMS],
+    len: usize,
+}
+
+impl<'a> Terms<'a> {
+    fn new() -> Self {
+        Terms {
+            items: [(0.0, &[][..]); MAX_TERMS],
+            len: 0,
+        }
+    }
+    fn push(&mut self, w: f64, t: &'a [f64]) {
+        self.items[self.len] = (w, t);
+        self.len += 1;
+    }
+    fn get(&self) -> &[(f64, &'a [f64])] {
+        &self.items[..self.len]
+    }
+}
+
 fn scratch(stages: usize, n: usize) -> Vec<Vec<f64>> {
     (0..stages)
         .map(|i| if i == 0 { Vec::new() } else { vec![0.0; n] })
@@ -183,56 +241,34 @@ impl Integrator for RkMethod {
         for i in 1..s {
             let row = &self.tab.a[i];
             let (vs_done, vs_rest) = self.vs.split_at_mut(i);
-            let vi = &mut vs_rest[0][..hi];
-            let w = h * row[0];
-            for ((xn, vn), ((&x, &v), &a)) in next.x[..hi]
-                .iter_mut()
-                .zip(vi.iter_mut())
-                .zip(x0.iter().zip(v0).zip(a0))
-            {
-                *xn = x + w * v;
-                *vn = v + w * a;
-            }
+            // X_i = x + h a_i0 v + sum_k h a_ik V_k, V_i = v + h a_i0 a + sum_k h a_ik A_k.
+            let (mut tx, mut tv) = (Terms::new(), Terms::new());
+            tx.push(h * row[0], v0);
+            tv.push(h * row[0], a0);
             for k in 1..i {
                 let w = h * row[k];
-                if w == 0.0 {
-                    continue;
-                }
-                for ((xn, vn), (&vk, &ak)) in next.x[..hi]
-                    .iter_mut()
-                    .zip(vi.iter_mut())
-                    .zip(vs_done[k][..hi].iter().zip(&self.fs[k][..hi]))
-                {
-                    *xn += w * vk;
-                    *vn += w * ak;
+                if w != 0.0 {
+                    tx.push(w, &vs_done[k][..hi]);
+                    tv.push(w, &self.fs[k][..hi]);
                 }
             }
+            combine(&mut next.x[..hi], x0, tx.get());
+            combine(&mut vs_rest[0][..hi], v0, tv.get());
             chain.accelerations_prefix(&next.x, &mut self.fs[i], hi);
         }
         let b = &self.tab.b;
-        let w = h * b[0];
-        let it = next.x[..hi]
-            .iter_mut()
-            .zip(next.v[..hi].iter_mut())
-            .zip(x0.iter().zip(v0).zip(a0));
-        for ((xn, vn), ((&x, &v), &a)) in it {
-            *xn = x + w * v;
-            *vn = v + w * a;
-        }
+        let (mut tx, mut tv) = (Terms::new(), Terms::new());
+        tx.push(h * b[0], v0);
+        tv.push(h * b[0], a0);
         for (k, &bk) in b.iter().enumerate().skip(1) {
             let w = h * bk;
-            if w == 0.0 {
-                continue;
-            }
-            for ((xn, vn), (&vk, &ak)) in next.x[..hi]
-                .iter_mut()
-                .zip(next.v[..hi].iter_mut())
-                .zip(self.vs[k][..hi].iter().zip(&self.fs[k][..hi]))
-            {
-                *xn += w * vk;
-                *vn += w * ak;
+            if w != 0.0 {
+                tx.push(w, &self.vs[k][..hi]);
+                tv.push(w, &self.fs[k][..hi]);
             }
         }
+        combine(&mut next.x[..hi], x0, tx.get());
+        combine(&mut next.v[..hi], v0, tv.get());
         chain.accelerations_prefix(&next.x, &mut next.a, hi);
         if self.skip_inactive {
             self.region.grow(&next.x, &next.v, &next.a, hi);
@@ -330,44 +366,35 @@ impl Integrator for RknMethod {
         let (x0, v0, a0) = (&cur.x[..hi], &cur.v[..hi], &cur.a[..hi]);
         for i in 1..s {
             let row = &self.tab.abar[i];
-            let (wv, wa) = (self.tab.c[i] * h, h2 * row[0]);
-            for (xn, ((&x, &v), &a)) in next.x[..hi].iter_mut().zip(x0.iter().zip(v0).zip(a0)) {
-                *xn = x + wv * v + wa * a;
-            }
+            // X_i = (x + c_i h v) + h^2 abar_i0 a + sum_k h^2 abar_ik F_k.
+            let mut tx = Terms::new();
+            tx.push(self.tab.c[i] * h, v0);
+            tx.push(h2 * row[0], a0);
             let (fs_done, fs_rest) = self.fs.split_at_mut(i);
             for k in 1..i {
                 let w = h2 * row[k];
-                if w == 0.0 {
-                    continue;
-                }
-                for (xn, &fk) in next.x[..hi].iter_mut().zip(&fs_done[k][..hi]) {
-                    *xn += w * fk;
+                if w != 0.0 {
+                    tx.push(w, &fs_done[k][..hi]);
                 }
             }
+            combine(&mut next.x[..hi], x0, tx.get());
             chain.accelerations_prefix(&next.x, &mut fs_rest[0], hi);
         }
-        let (wa, wb) = (h2 * self.tab.bbar[0], h * self.tab.b[0]);
-        let it = next.x[..hi]
-            .iter_mut()
-            .zip(next.v[..hi].iter_mut())
-            .zip(x0.iter().zip(v0).zip(a0));
-        for ((xn, vn), ((&x, &v), &a)) in it {
-            *xn = x + h * v + wa * a;
-            *vn = v + wb * a;
-        }
+        // x' = (x + h v) + h^2 sum bbar_k F_k (zero weights skipped), v' = v + h sum b_k F_k
+        // (every term added, as the plain passes did).
+        let (mut tx, mut tv) = (Terms::new(), Terms::new());
+        tx.push(h, v0);
+        tx.push(h2 * self.tab.bbar[0], a0);
+        tv.push(h * self.tab.b[0], a0);
         for k in 1..s {
             let (wa, wb) = (h2 * self.tab.bbar[k], h * self.tab.b[k]);
-            for ((xn, vn), &fk) in next.x[..hi]
-                .iter_mut()
-                .zip(next.v[..hi].iter_mut())
-                .zip(&self.fs[k][..hi])
-            {
-                if wa != 0.0 {
-                    *xn += wa * fk;
-                }
-                *vn += wb * fk;
+            if wa != 0.0 {
+                tx.push(wa, &self.fs[k][..hi]);
             }
+            tv.push(wb, &self.fs[k][..hi]);
         }
+        combine(&mut next.x[..hi], x0, tx.get());
+        combine(&mut next.v[..hi], v0, tv.get());
         chain.accelerations_prefix(&next.x, &mut next.a, hi);
         if self.skip_inactive {
             self.region.grow(&next.x, &next.v, &next.a, hi);
