@@ -30,24 +30,29 @@ fn settings_for(name: &str, rtol: f64) -> Settings {
 }
 
 /// accepted + rejected = attempted, and evaluations = (s - 1) accepted + (s - 1 or s - 2)
-/// rejected + observer sub-steps, exactly; `next.a` = accelerations(next.x) bitwise after
-/// every step handed out; time strictly increasing and ending on t_max.
+/// rejected, exactly (+ one per observer sub-step with `substep_forces`; none by default: an
+/// inner point's `a` is the interpolant's); `next.a` = accelerations(next.x) bitwise after
+/// every step end handed out (and every inner point with `substep_forces`); time strictly
+/// increasing and ending on t_max.
 #[test]
 fn counts_add_up() {
     let chain = paper_chain(40, 0.5).build().unwrap();
     let s0 = struck(&chain, 1.0);
     let t_max = 1.5e-3; // the pulse passes ~20 beads: releases and reclosings in the tail
     let mut a = vec![0.0; chain.len()];
-    for (name, pair, land) in [
-        ("dopri5", dopri5::pair(), false),
-        ("dopri5-release", dopri5::pair(), true),
-        ("dop853", dop853::pair(), false),
-        ("dop853-release", dop853::pair(), true),
-        ("rkn64", rkn64::pair(), false),
+    for (name, pair, land, forces) in [
+        ("dopri5", dopri5::pair(), false, false),
+        ("dopri5-release", dopri5::pair(), true, false),
+        ("dop853", dop853::pair(), false, false),
+        ("dop853-release", dop853::pair(), true, false),
+        ("rkn64", rkn64::pair(), false, false),
+        ("rkn64", rkn64::pair(), false, true),
+        ("dop853-release", dop853::pair(), true, true),
     ] {
         let entry = find(name).unwrap();
         let opts = Options {
             land_releases: land,
+            substep_forces: forces,
             ..Options::default()
         };
         let mut m = Embedded::new(&entry.info, pair.clone(), &settings_for(name, 1e-9), opts);
@@ -58,8 +63,10 @@ fn counts_add_up() {
         while cur.t < t_max {
             m.step(&chain, &cur, &mut next, t_max, &mut c).unwrap();
             assert!(next.t > cur.t && next.t <= t_max, "{name}: time");
-            chain.accelerations(&next.x, &mut a);
-            assert_eq!(a, next.a, "{name}: next.a");
+            if forces || !m.interpolated() {
+                chain.accelerations(&next.x, &mut a);
+                assert_eq!(a, next.a, "{name}: next.a");
+            }
             std::mem::swap(&mut cur, &mut next);
             handed += 1;
         }
@@ -80,9 +87,11 @@ fn counts_add_up() {
         );
         // A landing discards an attempt that was complete (it passed the error test and its last
         // stage was evaluated): it costs what an accepted attempt costs.
-        let want = pair.evaluations(st.accepted + st.landings, st.error_rejections)
-            + st.substep_evaluations;
+        let sub = if forces { st.substeps } else { 0 };
+        assert_eq!(st.substep_evaluations, sub, "{name}: sub-step evaluations");
+        let want = pair.evaluations(st.accepted + st.landings, st.error_rejections) + sub;
         assert_eq!(c.force_evaluations, want, "{name}: evaluations");
+        assert!(st.substeps > 0, "{name}: the test should see sub-steps");
         assert!(
             c.rejected_steps > 0,
             "{name}: the test should see rejections"
@@ -91,7 +100,7 @@ fn counts_add_up() {
             assert!(st.landings > 0, "{name}: the test should see landings");
         }
         println!(
-            "{name:15} accepted {} rejected {} (landings {}) sub-steps {} evaluations {}",
+            "{name:15} forces {forces:5} accepted {} rejected {} (landings {}) sub-steps {} evaluations {}",
             c.steps, c.rejected_steps, st.landings, st.substeps, c.force_evaluations
         );
     }

@@ -170,6 +170,10 @@ pub struct Options {
     /// Sweep every bead in every stage (no active region); the same bits, slower. For the
     /// test that compares the two.
     pub full_sweep: bool,
+    /// Give each inner sub-step point `a = accelerations(x)` (one counted force evaluation
+    /// each) instead of the quintic's second derivative (module docs). For the study that
+    /// compares the two.
+    pub substep_forces: bool,
 }
 
 /// Statistics the counters do not hold.
@@ -221,6 +225,9 @@ pub struct Embedded {
     act: usize,
     /// Per-bead loop bound of the current internal step, `min(act + s, n)` (module docs).
     bound: usize,
+    /// Beads `front..n` are exactly zero at both ends of the current internal step (`act`,
+    /// or found by a scan with `full_sweep`), so at its inner points too.
+    front: usize,
     /// Reported active length: the largest over every state handed out (monotone).
     hand: usize,
     /// Which beads of the driver's two buffers are known to be zero.
@@ -250,6 +257,7 @@ impl Embedded {
             landed: None,
             stats: EngineStats::default(),
             act: 0,
+            front: 0,
             bound: 0,
             hand: 0,
             region: ActiveRegion::default(),
@@ -548,26 +556,30 @@ impl Embedded {
             return 1;
         }
         let (rtol, ax, av) = (self.settings.rtol, self.atol_x, self.atol_v);
-        let a0 = self.stage(0);
-        let (x1, v1, a1) = (&self.end.x, &self.end.v, &self.end.a);
-        let mut d = 0.0f64;
+        let b = self.bound.min(n);
         // Beads beyond the bound are zero at both ends and contribute exactly 0.
-        for j in 0..self.bound.min(n) {
-            let (x0, v0) = (self.x0[j], self.v0[j]);
-            // cubic - quintic at theta = 1/2 (module docs).
+        let (a0, xs0, vs0) = (&self.stage(0)[..b], &self.x0[..b], &self.v0[..b]);
+        let (x1, v1, a1) = (&self.end.x[..b], &self.end.v[..b], &self.end.a[..b]);
+        let ih = 1.0 / h;
+        let mut acc = [0.0f64; LANES];
+        // cubic - quintic at theta = 1/2 (module docs), in the step's own weighted RMS norm:
+        // positions and velocities as two components per bead.
+        lanes_sumsq2(&mut acc, b, |j| {
+            let (x0, v0) = (xs0[j], vs0[j]);
             let dx = -h * (v0 - v1[j]) / 32.0 - h * h * (a0[j] + a1[j]) / 64.0;
             let vq = (1.875 * (x1[j] - x0) - 0.4375 * h * (v0 + v1[j])
                 + 0.03125 * h * h * (a1[j] - a0[j]))
-                / h;
+                * ih;
             let vc = 0.5 * (v0 + v1[j]) + h * (a0[j] - a1[j]) / 8.0;
             let sx = ax + rtol * x0.abs().max(x1[j].abs());
             let sv = av + rtol * v0.abs().max(v1[j].abs());
             // The quintic's velocity contains (x1 - x0) / h: on a very short step (a landing
             // just before a release) that is rounding noise, not interpolation error.
-            let noise = 16.0 * f64::EPSILON * (x0.abs() + x1[j].abs()) / h;
+            let noise = 16.0 * f64::EPSILON * (x0.abs() + x1[j].abs()) * ih;
             let dv = ((vc - vq).abs() - noise).max(0.0);
-            d = d.max((dx / sx).abs()).max(dv / sv);
-        }
+            (dx / sx, dv / sv)
+        });
+        let d = (combine_lanes(&acc) / (2 * n) as f64).sqrt();
         if d <= 1.0 {
             1
         } else {
@@ -607,6 +619,55 @@ fn positions(
     }
 }
 
+/// The quintic Hermite of a step at `theta`, written as a combination of the stage
+/// accelerations (module docs): `x = x0 + theta h v0 + h^2 sum_k wx_k F_k`,
+/// `v = v0 + h sum_k wv_k F_k`, `a = sum_k wa_k F_k`, for beads `0..x0.len()`.
+#[allow(clippy::too_many_arguments)]
+fn dense_point(
+    pair: &NystromPair,
+    x0: &[f64],
+    v0: &[f64],
+    fs: &[f64],
+    n: usize,
+    th: f64,
+    h: f64,
+    (nx, nv, na): (&mut [f64], &mut [f64], &mut [f64]),
+) {
+    let b = x0.len();
+    let s = pair.stages();
+    let (q, dq) = quintic_basis(th);
+    let ddq = quintic_basis_dd(th);
+    // Weights of stage k: the quintic's coefficients of h^2 a0 (k = 0), of x1 - x0 - h v0
+    // (= h^2 sum bx_k F_k), of h (v1 - v0) (= h^2 sum bv_k F_k) and of h^2 a1 (k = s - 1).
+    let w = |k: usize, c: &[f64; 6]| {
+        let mut w = c[3] * pair.bx[k] + c[4] * pair.bv[k];
+        if k == 0 {
+            w += c[2];
+        }
+        if k == s - 1 {
+            w += c[5];
+        }
+        w
+    };
+    let (h2, ch) = (h * h, th * h);
+    let f0 = &fs[..b];
+    let (wx, wv, wa) = (h2 * w(0, &q), h * w(0, &dq), w(0, &ddq));
+    for j in 0..b {
+        nx[j] = x0[j] + ch * v0[j] + wx * f0[j];
+        nv[j] = v0[j] + wv * f0[j];
+        na[j] = wa * f0[j];
+    }
+    for k in 1..s {
+        let (wx, wv, wa) = (h2 * w(k, &q), h * w(k, &dq), w(k, &ddq));
+        let fk = &fs[k * n..k * n + b];
+        for j in 0..b {
+            nx[j] += wx * fk[j];
+            nv[j] += wv * fk[j];
+            na[j] += wa * fk[j];
+        }
+    }
+}
+
 /// Lanes of the error norm's sum of squares.
 const LANES: usize = 8;
 
@@ -625,6 +686,24 @@ fn lanes_sumsq(acc: &mut [f64; LANES], len: usize, q: impl Fn(usize) -> f64) {
     for j in full..len {
         let v = q(j);
         acc[j % LANES] += v * v;
+    }
+}
+
+/// `acc[j % LANES] += p^2 + q^2` with `(p, q) = f(j)`, for `j in 0..len`.
+#[inline(always)]
+fn lanes_sumsq2(acc: &mut [f64; LANES], len: usize, f: impl Fn(usize) -> (f64, f64)) {
+    let full = len - len % LANES;
+    let mut c = 0;
+    while c < full {
+        for l in 0..LANES {
+            let (p, q) = f(c + l);
+            acc[l] += p * p + q * q;
+        }
+        c += LANES;
+    }
+    for j in full..len {
+        let (p, q) = f(j);
+        acc[j % LANES] += p * p + q * q;
     }
 }
 
@@ -709,6 +788,20 @@ pub fn quintic_basis(t: f64) -> ([f64; 6], [f64; 6]) {
             0.5 * (3.0 * t2 - 8.0 * t3 + 5.0 * t4),
         ],
     )
+}
+
+/// Second derivatives (per unit `theta` squared) of the quintic Hermite basis of
+/// [`quintic_basis`].
+pub fn quintic_basis_dd(t: f64) -> [f64; 6] {
+    let (t2, t3) = (t * t, t * t * t);
+    [
+        -60.0 * t + 180.0 * t2 - 120.0 * t3,
+        -36.0 * t + 96.0 * t2 - 60.0 * t3,
+        1.0 - 9.0 * t + 18.0 * t2 - 10.0 * t3,
+        60.0 * t - 180.0 * t2 + 120.0 * t3,
+        -24.0 * t + 84.0 * t2 - 60.0 * t3,
+        3.0 * t - 12.0 * t2 + 10.0 * t3,
+    ]
 }
 
 /// Root in (0, 1] of the quintic Hermite with `p[0] > 0 >= p[3]` (bisection + secant).
@@ -798,6 +891,7 @@ impl Integrator for Embedded {
         };
         self.bound = n;
         self.hand = self.act;
+        self.front = super::active::active_len(state);
         self.region = ActiveRegion::start(state);
         Ok(())
     }
@@ -834,11 +928,20 @@ impl Integrator for Embedded {
             {
                 self.act = i + 1;
             }
+            self.front = if self.opts.full_sweep {
+                let (e, f) = (&self.end, self.front);
+                (f..n)
+                    .rev()
+                    .find(|&i| e.x[i] != 0.0 || e.v[i] != 0.0 || e.a[i] != 0.0)
+                    .map_or(f, |i| i + 1)
+            } else {
+                self.act
+            };
             self.m = self.choose_substeps();
             self.sub = 0;
-            // Inner sub-step states: x and v zero from `act` on (both ends are), `a` from
-            // `act + 1` on.
-            let reach = if self.m > 1 {
+            // Inner sub-step states: x and v zero from `act` on (both ends are); `a` too when
+            // it is interpolated, from `act + 1` on when it is evaluated.
+            let reach = if self.m > 1 && self.opts.substep_forces {
                 (self.act + 1).min(n)
             } else {
                 self.act
@@ -859,29 +962,49 @@ impl Integrator for Embedded {
             next.t = self.end.t;
             return Ok(());
         }
-        // An inner sub-step end from the quintic Hermite of the step.
+        // An inner sub-step end from the quintic Hermite of the step, in its stage form
+        // (module docs), over the beads that are not zero at both ends.
         let h = self.end.t - self.t0;
         let th = f64::from(self.sub) / f64::from(self.m);
-        let (bs, d) = quintic_basis(th);
-        let a0 = &self.fs[..b];
-        let (x1, v1, a1) = (&self.end.x[..b], &self.end.v[..b], &self.end.a[..b]);
-        let (xs0, vs0) = (&self.x0[..b], &self.v0[..b]);
-        let (nx, nv) = (&mut next.x[..b], &mut next.v[..b]);
-        let h2 = h * h;
-        for j in 0..b {
-            let (x0, v0) = (xs0[j], vs0[j]);
-            let (p1, p2, p4, p5) = (h * v0, h2 * a0[j], h * v1[j], h2 * a1[j]);
-            nx[j] = bs[0] * x0 + bs[1] * p1 + bs[2] * p2 + bs[3] * x1[j] + bs[4] * p4 + bs[5] * p5;
-            nv[j] = (d[0] * x0 + d[1] * p1 + d[2] * p2 + d[3] * x1[j] + d[4] * p4 + d[5] * p5) / h;
-        }
         next.t = self.t0 + th * h;
-        let ma = (self.act + 1).min(n);
-        accelerations_prefix(chain, &next.x, &mut next.a, ma);
-        // The buffer may hold a stale state there (zero by the argument above, but cheap to
-        // make sure of).
-        next.a[ma..b].fill(0.0);
-        counters.force_evaluations += 1;
-        self.stats.substep_evaluations += 1;
+        let f = self.front.min(b);
+        let (nx, nv, na) = (&mut next.x[..b], &mut next.v[..b], &mut next.a[..b]);
+        dense_point(
+            &self.pair,
+            &self.x0[..f],
+            &self.v0[..f],
+            &self.fs,
+            n,
+            th,
+            h,
+            (&mut nx[..f], &mut nv[..f], &mut na[..f]),
+        );
+        nx[f..].fill(0.0);
+        nv[f..].fill(0.0);
+        na[f..].fill(0.0);
+        if !self.opts.substep_forces {
+            // Beads below the velocity's absolute tolerance at both ends are not resolved by
+            // the step (the controller's weights there are atol_v): there the quintic's second
+            // derivative is not even sign-faithful (the precursor ahead of the pulse grows
+            // by orders of magnitude within one step), while the observers read the sign of
+            // `a` as the mark of a velocity maximum. Linear interpolation of `a` keeps its
+            // sign (module docs).
+            let l = self.pair.stages() - 1;
+            let (a0, a1) = (&self.fs[..f], &self.fs[l * n..l * n + f]);
+            let (v0, v1) = (&self.v0[..f], &self.end.v[..f]);
+            let av = self.atol_v;
+            for j in 0..f {
+                if v0[j].abs() + v1[j].abs() < av {
+                    na[j] = (1.0 - th) * a0[j] + th * a1[j];
+                }
+            }
+        }
+        if self.opts.substep_forces {
+            let ma = (self.act + 1).min(n);
+            accelerations_prefix(chain, &next.x, &mut next.a, ma);
+            counters.force_evaluations += 1;
+            self.stats.substep_evaluations += 1;
+        }
         self.stats.substeps += 1;
         Ok(())
     }
