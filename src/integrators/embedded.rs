@@ -357,49 +357,27 @@ impl Embedded {
         // Sum of squares in LANES fixed lanes (bead j in lane j % LANES), combined in a fixed
         // order: the same bits for any loop length beyond the non-zero beads (zeros add
         // exactly nothing), so the active region does not change the norm.
-        let est = |ex: &[f64], ev: &[f64], xs: &mut [f64]| -> f64 {
+        let est = |ex: &[f64], ev: &[f64]| -> f64 {
             let mut acc = [0.0f64; LANES];
-            let xs = &mut xs[..b];
-            xs.fill(0.0);
-            for (k, &w) in ex.iter().enumerate() {
-                if w == 0.0 {
-                    continue;
-                }
-                let w = h2 * w;
-                let fk = &self.fs[k * n..k * n + b];
-                for j in 0..b {
-                    xs[j] += w * fk[j];
-                }
+            let (mut wx, mut wv) = ([0.0f64; MAX_STAGES], [0.0f64; MAX_STAGES]);
+            for k in 0..ex.len() {
+                wx[k] = h2 * ex[k];
+                wv[k] = h * ev[k];
             }
+            let fs = &self.fs;
             let (x0, x1) = (&self.x0[..b], &self.end.x[..b]);
-            lanes_sumsq(&mut acc, b, |j| {
-                let sx = ax + rtol * x0[j].abs().max(x1[j].abs());
-                xs[j] / sx
-            });
-            xs.fill(0.0);
-            for (k, &w) in ev.iter().enumerate() {
-                if w == 0.0 {
-                    continue;
-                }
-                let w = h * w;
-                let fk = &self.fs[k * n..k * n + b];
-                for j in 0..b {
-                    xs[j] += w * fk[j];
-                }
-            }
             let (v0, v1) = (&self.v0[..b], &self.end.v[..b]);
-            lanes_sumsq(&mut acc, b, |j| {
-                let sv = av + rtol * v0[j].abs().max(v1[j].abs());
-                xs[j] / sv
+            crate::dispatch!(crate::simd::level(), {
+                scaled_sumsq(&mut acc, x0, x1, fs, n, &wx[..ex.len()], ax, rtol);
+                scaled_sumsq(&mut acc, v0, v1, fs, n, &wv[..ev.len()], av, rtol);
             });
             combine_lanes(&acc)
         };
-        let mut xs = std::mem::take(&mut self.xs);
-        let e5 = est(&self.pair.ex, &self.pair.ev, &mut xs);
-        let err = match &self.pair.e3 {
+        let e5 = est(&self.pair.ex, &self.pair.ev);
+        match &self.pair.e3 {
             None => (e5 / (2 * n) as f64).sqrt(),
             Some((ex3, ev3)) => {
-                let e3 = est(ex3, ev3, &mut xs);
+                let e3 = est(ex3, ev3);
                 let deno = e5 + 0.01 * e3;
                 if deno > 0.0 {
                     e5 / ((2 * n) as f64 * deno).sqrt()
@@ -407,9 +385,7 @@ impl Embedded {
                     0.0
                 }
             }
-        };
-        self.xs = xs;
-        err
+        }
     }
 
     /// Complete an accepted attempt: `a(x')` (if not yet), `v'`, `end.a`, `end.t`.
@@ -560,25 +536,11 @@ impl Embedded {
         // Beads beyond the bound are zero at both ends and contribute exactly 0.
         let (a0, xs0, vs0) = (&self.stage(0)[..b], &self.x0[..b], &self.v0[..b]);
         let (x1, v1, a1) = (&self.end.x[..b], &self.end.v[..b], &self.end.a[..b]);
-        let ih = 1.0 / h;
         let mut acc = [0.0f64; LANES];
-        // cubic - quintic at theta = 1/2 (module docs), in the step's own weighted RMS norm:
-        // positions and velocities as two components per bead.
-        lanes_sumsq2(&mut acc, b, |j| {
-            let (x0, v0) = (xs0[j], vs0[j]);
-            let dx = -h * (v0 - v1[j]) / 32.0 - h * h * (a0[j] + a1[j]) / 64.0;
-            let vq = (1.875 * (x1[j] - x0) - 0.4375 * h * (v0 + v1[j])
-                + 0.03125 * h * h * (a1[j] - a0[j]))
-                * ih;
-            let vc = 0.5 * (v0 + v1[j]) + h * (a0[j] - a1[j]) / 8.0;
-            let sx = ax + rtol * x0.abs().max(x1[j].abs());
-            let sv = av + rtol * v0.abs().max(v1[j].abs());
-            // The quintic's velocity contains (x1 - x0) / h: on a very short step (a landing
-            // just before a release) that is rounding noise, not interpolation error.
-            let noise = 16.0 * f64::EPSILON * (x0.abs() + x1[j].abs()) * ih;
-            let dv = ((vc - vq).abs() - noise).max(0.0);
-            (dx / sx, dv / sv)
-        });
+        crate::dispatch!(
+            crate::simd::level(),
+            midpoint_sumsq(&mut acc, (xs0, vs0, a0), (x1, v1, a1), h, (rtol, ax, av))
+        );
         let d = (combine_lanes(&acc) / (2 * n) as f64).sqrt();
         if d <= 1.0 {
             1
@@ -601,21 +563,112 @@ fn positions(
     h2: f64,
     out: &mut [f64],
 ) {
-    let b = out.len();
-    let w0 = h2 * w[0];
-    let (x0, v0, f0) = (&x0[..b], &v0[..b], &fs[..b]);
-    for j in 0..b {
-        out[j] = x0[j] + ch * v0[j] + w0 * f0[j];
+    let mut ws = [0.0f64; MAX_STAGES];
+    let nw = w.len();
+    for (d, &wk) in ws.iter_mut().zip(w) {
+        *d = h2 * wk;
     }
-    for (k, &wk) in w.iter().enumerate().skip(1) {
-        if wk == 0.0 {
-            continue;
+    crate::dispatch!(
+        crate::simd::level(),
+        positions_blocked(x0, v0, fs, n, &ws[..nw], ch, out)
+    )
+}
+
+/// Most stages of a pair (DOP853 has 12).
+const MAX_STAGES: usize = 16;
+
+/// [`positions`] with the weights scaled by `h^2`, one pass over the beads in blocks of
+/// `LANES` held in registers (the same operations per bead, in the same order, as one pass
+/// per stage: `x0 + ch v0 + w_0 F_0`, then `+ w_k F_k` for every non-zero `w_k`).
+#[inline(always)]
+fn positions_blocked(
+    x0: &[f64],
+    v0: &[f64],
+    fs: &[f64],
+    n: usize,
+    ws: &[f64],
+    ch: f64,
+    out: &mut [f64],
+) {
+    let b = out.len();
+    let full = b - b % LANES;
+    let mut c = 0;
+    while c < full {
+        let mut acc = [0.0f64; LANES];
+        let (xb, vb, fb) = (&x0[c..c + LANES], &v0[c..c + LANES], &fs[c..c + LANES]);
+        for l in 0..LANES {
+            acc[l] = xb[l] + ch * vb[l] + ws[0] * fb[l];
         }
-        let wk = h2 * wk;
-        let fk = &fs[k * n..k * n + b];
-        for j in 0..b {
-            out[j] += wk * fk[j];
+        for (k, &wk) in ws.iter().enumerate().skip(1) {
+            if wk == 0.0 {
+                continue;
+            }
+            let fk = &fs[k * n + c..k * n + c + LANES];
+            for l in 0..LANES {
+                acc[l] += wk * fk[l];
+            }
         }
+        out[c..c + LANES].copy_from_slice(&acc);
+        c += LANES;
+    }
+    for j in full..b {
+        let mut y = x0[j] + ch * v0[j] + ws[0] * fs[j];
+        for (k, &wk) in ws.iter().enumerate().skip(1) {
+            if wk != 0.0 {
+                y += wk * fs[k * n + j];
+            }
+        }
+        out[j] = y;
+    }
+}
+
+/// `acc[j % LANES] += (sum_k w_k F_k[j] / (atol + rtol max(|y0_j|, |y1_j|)))^2` for
+/// `j < y0.len()`: one term of the error norm, in one pass with the estimate in registers
+/// (the same operations per bead as accumulating the estimate stage by stage from 0).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn scaled_sumsq(
+    acc: &mut [f64; LANES],
+    y0: &[f64],
+    y1: &[f64],
+    fs: &[f64],
+    n: usize,
+    ws: &[f64],
+    atol: f64,
+    rtol: f64,
+) {
+    let b = y0.len();
+    let full = b - b % LANES;
+    let mut c = 0;
+    while c < full {
+        let mut e = [0.0f64; LANES];
+        for (k, &wk) in ws.iter().enumerate() {
+            if wk == 0.0 {
+                continue;
+            }
+            let fk = &fs[k * n + c..k * n + c + LANES];
+            for l in 0..LANES {
+                e[l] += wk * fk[l];
+            }
+        }
+        let (yb0, yb1) = (&y0[c..c + LANES], &y1[c..c + LANES]);
+        for l in 0..LANES {
+            let sc = atol + rtol * yb0[l].abs().max(yb1[l].abs());
+            let q = e[l] / sc;
+            acc[l] += q * q;
+        }
+        c += LANES;
+    }
+    for j in full..b {
+        let mut e = 0.0;
+        for (k, &wk) in ws.iter().enumerate() {
+            if wk != 0.0 {
+                e += wk * fs[k * n + j];
+            }
+        }
+        let sc = atol + rtol * y0[j].abs().max(y1[j].abs());
+        let q = e / sc;
+        acc[j % LANES] += q * q;
     }
 }
 
@@ -671,39 +724,63 @@ fn dense_point(
 /// Lanes of the error norm's sum of squares.
 const LANES: usize = 8;
 
-/// `acc[j % LANES] += q(j)^2` for `j in 0..len`.
+/// The weighted sum of squares of cubic - quintic Hermite at the step's midpoint (positions
+/// and velocities as two components per bead, the error norm's weights), in lanes.
 #[inline(always)]
-fn lanes_sumsq(acc: &mut [f64; LANES], len: usize, q: impl Fn(usize) -> f64) {
+fn midpoint_sumsq(
+    acc: &mut [f64; LANES],
+    (xs0, vs0, a0): (&[f64], &[f64], &[f64]),
+    (x1, v1, a1): (&[f64], &[f64], &[f64]),
+    h: f64,
+    (rtol, ax, av): (f64, f64, f64),
+) {
+    let ih = 1.0 / h;
+    // A function, not a closure: a closure is not compiled with the caller's target features.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn q(
+        x0: f64,
+        v0: f64,
+        a0: f64,
+        x1: f64,
+        v1: f64,
+        a1: f64,
+        (h, ih): (f64, f64),
+        (rtol, ax, av): (f64, f64, f64),
+    ) -> f64 {
+        let dx = -h * (v0 - v1) / 32.0 - h * h * (a0 + a1) / 64.0;
+        let vq = (1.875 * (x1 - x0) - 0.4375 * h * (v0 + v1) + 0.03125 * h * h * (a1 - a0)) * ih;
+        let vc = 0.5 * (v0 + v1) + h * (a0 - a1) / 8.0;
+        let sx = ax + rtol * x0.abs().max(x1.abs());
+        let sv = av + rtol * v0.abs().max(v1.abs());
+        // The quintic's velocity contains (x1 - x0) / h: on a very short step (a landing just
+        // before a release) that is rounding noise, not interpolation error.
+        let noise = 16.0 * f64::EPSILON * (x0.abs() + x1.abs()) * ih;
+        let dv = ((vc - vq).abs() - noise).max(0.0);
+        let (p, r) = (dx / sx, dv / sv);
+        p * p + r * r
+    }
+    let tol = (rtol, ax, av);
+    let len = xs0.len();
     let full = len - len % LANES;
     let mut c = 0;
     while c < full {
+        let r = c..c + LANES;
+        let (x0, v0, a0, x1, v1, a1) = (
+            &xs0[r.clone()],
+            &vs0[r.clone()],
+            &a0[r.clone()],
+            &x1[r.clone()],
+            &v1[r.clone()],
+            &a1[r],
+        );
         for l in 0..LANES {
-            let v = q(c + l);
-            acc[l] += v * v;
+            acc[l] += q(x0[l], v0[l], a0[l], x1[l], v1[l], a1[l], (h, ih), tol);
         }
         c += LANES;
     }
     for j in full..len {
-        let v = q(j);
-        acc[j % LANES] += v * v;
-    }
-}
-
-/// `acc[j % LANES] += p^2 + q^2` with `(p, q) = f(j)`, for `j in 0..len`.
-#[inline(always)]
-fn lanes_sumsq2(acc: &mut [f64; LANES], len: usize, f: impl Fn(usize) -> (f64, f64)) {
-    let full = len - len % LANES;
-    let mut c = 0;
-    while c < full {
-        for l in 0..LANES {
-            let (p, q) = f(c + l);
-            acc[l] += p * p + q * q;
-        }
-        c += LANES;
-    }
-    for j in full..len {
-        let (p, q) = f(j);
-        acc[j % LANES] += p * p + q * q;
+        acc[j % LANES] += q(xs0[j], vs0[j], a0[j], x1[j], v1[j], a1[j], (h, ih), tol);
     }
 }
 
