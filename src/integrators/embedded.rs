@@ -686,7 +686,6 @@ fn dense_point(
     h: f64,
     (nx, nv, na): (&mut [f64], &mut [f64], &mut [f64]),
 ) {
-    let b = x0.len();
     let s = pair.stages();
     let (q, dq) = quintic_basis(th);
     let ddq = quintic_basis_dd(th);
@@ -703,21 +702,69 @@ fn dense_point(
         w
     };
     let (h2, ch) = (h * h, th * h);
-    let f0 = &fs[..b];
-    let (wx, wv, wa) = (h2 * w(0, &q), h * w(0, &dq), w(0, &ddq));
-    for j in 0..b {
-        nx[j] = x0[j] + ch * v0[j] + wx * f0[j];
-        nv[j] = v0[j] + wv * f0[j];
-        na[j] = wa * f0[j];
+    let mut ws = [[0.0f64; 3]; MAX_STAGES];
+    for (k, wk) in ws.iter_mut().enumerate().take(s) {
+        *wk = [h2 * w(k, &q), h * w(k, &dq), w(k, &ddq)];
     }
-    for k in 1..s {
-        let (wx, wv, wa) = (h2 * w(k, &q), h * w(k, &dq), w(k, &ddq));
-        let fk = &fs[k * n..k * n + b];
-        for j in 0..b {
-            nx[j] += wx * fk[j];
-            nv[j] += wv * fk[j];
-            na[j] += wa * fk[j];
+    crate::dispatch!(
+        crate::simd::level(),
+        dense_blocked(x0, v0, fs, n, &ws[..s], ch, (nx, nv, na))
+    );
+}
+
+/// [`dense_point`]'s sweep with the weights `(wx, wv, wa)` of each stage scaled by `h^2`,
+/// `h`, 1, in blocks of `LANES` held in registers.
+#[inline(always)]
+fn dense_blocked(
+    x0: &[f64],
+    v0: &[f64],
+    fs: &[f64],
+    n: usize,
+    ws: &[[f64; 3]],
+    ch: f64,
+    (nx, nv, na): (&mut [f64], &mut [f64], &mut [f64]),
+) {
+    let b = x0.len();
+    let full = b - b % LANES;
+    let mut c = 0;
+    while c < full {
+        let (mut ax, mut av, mut aa) = ([0.0f64; LANES], [0.0f64; LANES], [0.0f64; LANES]);
+        let (xb, vb, fb) = (&x0[c..c + LANES], &v0[c..c + LANES], &fs[c..c + LANES]);
+        let [wx, wv, wa] = ws[0];
+        for l in 0..LANES {
+            ax[l] = xb[l] + ch * vb[l] + wx * fb[l];
+            av[l] = vb[l] + wv * fb[l];
+            aa[l] = wa * fb[l];
         }
+        for (k, &[wx, wv, wa]) in ws.iter().enumerate().skip(1) {
+            let fk = &fs[k * n + c..k * n + c + LANES];
+            for l in 0..LANES {
+                ax[l] += wx * fk[l];
+                av[l] += wv * fk[l];
+                aa[l] += wa * fk[l];
+            }
+        }
+        nx[c..c + LANES].copy_from_slice(&ax);
+        nv[c..c + LANES].copy_from_slice(&av);
+        na[c..c + LANES].copy_from_slice(&aa);
+        c += LANES;
+    }
+    for j in full..b {
+        let [wx, wv, wa] = ws[0];
+        let (mut x, mut v, mut a) = (
+            x0[j] + ch * v0[j] + wx * fs[j],
+            v0[j] + wv * fs[j],
+            wa * fs[j],
+        );
+        for (k, &[wx, wv, wa]) in ws.iter().enumerate().skip(1) {
+            let f = fs[k * n + j];
+            x += wx * f;
+            v += wv * f;
+            a += wa * f;
+        }
+        nx[j] = x;
+        nv[j] = v;
+        na[j] = a;
     }
 }
 
