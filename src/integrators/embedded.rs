@@ -12,16 +12,16 @@
 //! native RKN pairs (Dormand, El-Mikkawy & Prince) come with their own `abar`. The engine only
 //! stores the stage accelerations `F_k` (no stage velocities).
 //!
-//! # Work per attempt (the count `tests/adaptive_counts.rs` checks exactly)
+//! # Work per attempt (the count `tests/adaptive_methods.rs` checks exactly)
 //!
 //! Every pair here has `c_1 = 0` (stage 1 is `a(x)`, the previous step's end acceleration:
 //! free) and a last stage at `x'` itself (FSAL: `c_s = 1`, `abar_s = ` position weights), whose
 //! value is `a(x')`, the end acceleration the state must carry anyway. An attempt costs the
 //! `s - 2` middle stages, plus the last one when the error estimate needs it (Dormand-Prince
 //! 5(4)) or when the step is accepted. Hence, with `A` accepted and `R` rejected attempts:
-//! `evaluations = (s - 1) A + (s - 1 - [error does not use stage s]) R` (+ one evaluation per
-//! observer sub-step, see below; an attempt discarded to land on a release, counted in
-//! `rejected_steps`, was complete and costs `s - 1`).
+//! `evaluations = (s - 1) A + (s - 1 - [error does not use stage s]) R` (an attempt discarded
+//! to land on a release, counted in `rejected_steps`, was complete and costs `s - 1`). Observer
+//! sub-steps cost no evaluation (below), unless `Options::substep_forces` asks for one each.
 //!
 //! # Error norm and tolerances
 //!
@@ -46,13 +46,41 @@
 //!
 //! Observers interpolate each step they are given with cubic Hermite polynomials from
 //! `(x, v, a)` at both ends. Over a long step of a high-order pair that cubic is much less
-//! accurate than the step. So each accepted step is handed over as `m` sub-steps: the inner
-//! ends are the quintic Hermite interpolant of the step (from `x, v, a` at both ends, order 6 in
-//! the positions, 5 in the velocities; no extra stages), each with one force evaluation for its
-//! `a` (counted). `m` is chosen per step (`substeps = 0`, the default): the cubic and the
-//! quintic are compared at the step's midpoint in the max norm with the step's own weights,
-//! and `m = ceil(d^{1/4})` (the cubic's error falls as `m^-4`), at most 16; or fixed by the
-//! constructor. Measured in the module docs of the pairs and the report.
+//! accurate than the step. So each accepted step is handed over as `m` sub-steps whose inner
+//! ends are points of the quintic Hermite interpolant of the step (from `x, v, a` at both ends;
+//! order 6 in the positions, 5 in the velocities, 4 in the accelerations; no extra stages).
+//! Substituting the step's own `x1 - x0 - h v0 = h^2 sum bx_k F_k` and
+//! `h (v1 - v0) = h^2 sum bv_k F_k`, the quintic is written in *stage form*,
+//! `x = x0 + theta h v0 + h^2 sum wx_k F_k`, `v = v0 + h sum wv_k F_k`, `a = sum wa_k F_k`:
+//! the same polynomial, but without the `1/h` and `1/h^2` that amplify the rounding of
+//! `x1 - x0`, so a bead in free flight (all its `F_k` exactly zero) interpolates to exactly
+//! `a = 0` and the zero region ahead of the pulse stays exactly zero.
+//!
+//! An inner point's `a` is the quintic's second derivative, not `accelerations(x)`
+//! (`Integrator::interpolated()` is true for it). What reads it: the peak observer (the sign
+//! change of `a` marks a velocity maximum, and `a` is `dv/dt` of its cubic), the series and
+//! snapshot observers (`dv/dt` of their cubics); the invariants are not sampled there (the
+//! driver skips interpolated points), the contacts observer reads `x` and `v` only, and no
+//! caller reads `final_state.a` (a run stopped on a peak may end on an inner point). Measured
+//! against a fresh force evaluation per inner point (`Options::substep_forces`, the former
+//! behaviour) on the bead-100 task: the same first-peak errors to 2 digits (rkn64 rtol 2e-7:
+//! 6.00e-7 vs 6.01e-7, 3e-8: 2.90e-8 vs 3.18e-8) with 1350 of 3590 evaluations fewer. One
+//! exception: where a bead's velocity is below its absolute tolerance `atol_v` at both ends
+//! (the precursor ahead of the pulse, which grows by orders of magnitude inside one step and
+//! which the controller does not resolve), the quintic's `a` is not sign-faithful (its weight
+//! of the last stage is negative at mid-step) and gave ~2200 spurious "maxima" per bead-100
+//! run, each a root search in the peak observer (twice the run's wall time); there `a` is
+//! interpolated linearly between the ends, which keeps its sign.
+//!
+//! `m` is chosen per step (`substeps = 0`, the default): the cubic and the quintic are
+//! compared at the step's midpoint in the step's own error norm (weighted RMS over the 2N
+//! components, the same weights and tolerances as the controller), and `m = ceil(d^{1/4})`
+//! (the cubic's error falls as `m^-4`), at most 16; or fixed by the constructor. A max-norm
+//! comparison (the former rule) is stricter than the step's own accuracy by about the square
+//! root of the number of beads the pulse spans: on the bead-100 task it handed out 1732 steps
+//! for 404 accepted ones at rtol 2e-7, the RMS rule 985, with first-peak errors of the same
+//! size (4.1e-7 vs 6.0e-7; 3e-8: 6.3e-8 vs 2.9e-8); a further 10x looser criterion gave
+//! 9.2e-7 at rtol 1e-7 and m = 1 gave 2e-5 (the cubic's error then dominates).
 //!
 //! # Release landing (option)
 //!

@@ -101,7 +101,9 @@ pub trait Integrator: Send {
 
     /// Whether the state the last step produced is an interpolated point inside one of the
     /// method's own steps (the adaptive pairs hand the observers sub-steps of a long step), not
-    /// a step end. The driver samples the invariants at step ends only.
+    /// a step end. The driver samples the invariants at step ends only. Such a state's `a` may
+    /// be the interpolant's second derivative rather than `accelerations(x)` (the embedded
+    /// pairs: `integrators/embedded.rs`, "What the observers see").
     fn interpolated(&self) -> bool {
         false
     }
