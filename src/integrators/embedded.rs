@@ -12,16 +12,16 @@
 //! native RKN pairs (Dormand, El-Mikkawy & Prince) come with their own `abar`. The engine only
 //! stores the stage accelerations `F_k` (no stage velocities).
 //!
-//! # Work per attempt (the count `tests/adaptive_counts.rs` checks exactly)
+//! # Work per attempt (the count `tests/adaptive_methods.rs` checks exactly)
 //!
 //! Every pair here has `c_1 = 0` (stage 1 is `a(x)`, the previous step's end acceleration:
 //! free) and a last stage at `x'` itself (FSAL: `c_s = 1`, `abar_s = ` position weights), whose
 //! value is `a(x')`, the end acceleration the state must carry anyway. An attempt costs the
 //! `s - 2` middle stages, plus the last one when the error estimate needs it (Dormand-Prince
 //! 5(4)) or when the step is accepted. Hence, with `A` accepted and `R` rejected attempts:
-//! `evaluations = (s - 1) A + (s - 1 - [error does not use stage s]) R` (+ one evaluation per
-//! observer sub-step, see below; an attempt discarded to land on a release, counted in
-//! `rejected_steps`, was complete and costs `s - 1`).
+//! `evaluations = (s - 1) A + (s - 1 - [error does not use stage s]) R` (an attempt discarded
+//! to land on a release, counted in `rejected_steps`, was complete and costs `s - 1`). Observer
+//! sub-steps cost no evaluation (below), unless `Options::substep_forces` asks for one each.
 //!
 //! # Error norm and tolerances
 //!
@@ -46,13 +46,41 @@
 //!
 //! Observers interpolate each step they are given with cubic Hermite polynomials from
 //! `(x, v, a)` at both ends. Over a long step of a high-order pair that cubic is much less
-//! accurate than the step. So each accepted step is handed over as `m` sub-steps: the inner
-//! ends are the quintic Hermite interpolant of the step (from `x, v, a` at both ends, order 6 in
-//! the positions, 5 in the velocities; no extra stages), each with one force evaluation for its
-//! `a` (counted). `m` is chosen per step (`substeps = 0`, the default): the cubic and the
-//! quintic are compared at the step's midpoint in the max norm with the step's own weights,
-//! and `m = ceil(d^{1/4})` (the cubic's error falls as `m^-4`), at most 16; or fixed by the
-//! constructor. Measured in the module docs of the pairs and the report.
+//! accurate than the step. So each accepted step is handed over as `m` sub-steps whose inner
+//! ends are points of the quintic Hermite interpolant of the step (from `x, v, a` at both ends;
+//! order 6 in the positions, 5 in the velocities, 4 in the accelerations; no extra stages).
+//! Substituting the step's own `x1 - x0 - h v0 = h^2 sum bx_k F_k` and
+//! `h (v1 - v0) = h^2 sum bv_k F_k`, the quintic is written in *stage form*,
+//! `x = x0 + theta h v0 + h^2 sum wx_k F_k`, `v = v0 + h sum wv_k F_k`, `a = sum wa_k F_k`:
+//! the same polynomial, but without the `1/h` and `1/h^2` that amplify the rounding of
+//! `x1 - x0`, so a bead in free flight (all its `F_k` exactly zero) interpolates to exactly
+//! `a = 0` and the zero region ahead of the pulse stays exactly zero.
+//!
+//! An inner point's `a` is the quintic's second derivative, not `accelerations(x)`
+//! (`Integrator::interpolated()` is true for it). What reads it: the peak observer (the sign
+//! change of `a` marks a velocity maximum, and `a` is `dv/dt` of its cubic), the series and
+//! snapshot observers (`dv/dt` of their cubics); the invariants are not sampled there (the
+//! driver skips interpolated points), the contacts observer reads `x` and `v` only, and no
+//! caller reads `final_state.a` (a run stopped on a peak may end on an inner point). Measured
+//! against a fresh force evaluation per inner point (`Options::substep_forces`, the former
+//! behaviour) on the bead-100 task: the same first-peak errors to 2 digits (rkn64 rtol 2e-7:
+//! 6.00e-7 vs 6.01e-7, 3e-8: 2.90e-8 vs 3.18e-8) with 1350 of 3590 evaluations fewer. One
+//! exception: where a bead's velocity is below its absolute tolerance `atol_v` at both ends
+//! (the precursor ahead of the pulse, which grows by orders of magnitude inside one step and
+//! which the controller does not resolve), the quintic's `a` is not sign-faithful (its weight
+//! of the last stage is negative at mid-step) and gave ~2200 spurious "maxima" per bead-100
+//! run, each a root search in the peak observer (twice the run's wall time); there `a` is
+//! interpolated linearly between the ends, which keeps its sign.
+//!
+//! `m` is chosen per step (`substeps = 0`, the default): the cubic and the quintic are
+//! compared at the step's midpoint in the step's own error norm (weighted RMS over the 2N
+//! components, the same weights and tolerances as the controller), and `m = ceil(d^{1/4})`
+//! (the cubic's error falls as `m^-4`), at most 16; or fixed by the constructor. A max-norm
+//! comparison (the former rule) is stricter than the step's own accuracy by about the square
+//! root of the number of beads the pulse spans: on the bead-100 task it handed out 1732 steps
+//! for 404 accepted ones at rtol 2e-7, the RMS rule 985, with first-peak errors of the same
+//! size (4.1e-7 vs 6.0e-7; 3e-8: 6.3e-8 vs 2.9e-8); a further 10x looser criterion gave
+//! 9.2e-7 at rtol 1e-7 and m = 1 gave 2e-5 (the cubic's error then dominates).
 //!
 //! # Release landing (option)
 //!
@@ -170,6 +198,10 @@ pub struct Options {
     /// Sweep every bead in every stage (no active region); the same bits, slower. For the
     /// test that compares the two.
     pub full_sweep: bool,
+    /// Give each inner sub-step point `a = accelerations(x)` (one counted force evaluation
+    /// each) instead of the quintic's second derivative (module docs). For the study that
+    /// compares the two.
+    pub substep_forces: bool,
 }
 
 /// Statistics the counters do not hold.
@@ -221,6 +253,9 @@ pub struct Embedded {
     act: usize,
     /// Per-bead loop bound of the current internal step, `min(act + s, n)` (module docs).
     bound: usize,
+    /// Beads `front..n` are exactly zero at both ends of the current internal step (`act`,
+    /// or found by a scan with `full_sweep`), so at its inner points too.
+    front: usize,
     /// Reported active length: the largest over every state handed out (monotone).
     hand: usize,
     /// Which beads of the driver's two buffers are known to be zero.
@@ -250,6 +285,7 @@ impl Embedded {
             landed: None,
             stats: EngineStats::default(),
             act: 0,
+            front: 0,
             bound: 0,
             hand: 0,
             region: ActiveRegion::default(),
@@ -349,49 +385,27 @@ impl Embedded {
         // Sum of squares in LANES fixed lanes (bead j in lane j % LANES), combined in a fixed
         // order: the same bits for any loop length beyond the non-zero beads (zeros add
         // exactly nothing), so the active region does not change the norm.
-        let est = |ex: &[f64], ev: &[f64], xs: &mut [f64]| -> f64 {
+        let est = |ex: &[f64], ev: &[f64]| -> f64 {
             let mut acc = [0.0f64; LANES];
-            let xs = &mut xs[..b];
-            xs.fill(0.0);
-            for (k, &w) in ex.iter().enumerate() {
-                if w == 0.0 {
-                    continue;
-                }
-                let w = h2 * w;
-                let fk = &self.fs[k * n..k * n + b];
-                for j in 0..b {
-                    xs[j] += w * fk[j];
-                }
+            let (mut wx, mut wv) = ([0.0f64; MAX_STAGES], [0.0f64; MAX_STAGES]);
+            for k in 0..ex.len() {
+                wx[k] = h2 * ex[k];
+                wv[k] = h * ev[k];
             }
+            let fs = &self.fs;
             let (x0, x1) = (&self.x0[..b], &self.end.x[..b]);
-            lanes_sumsq(&mut acc, b, |j| {
-                let sx = ax + rtol * x0[j].abs().max(x1[j].abs());
-                xs[j] / sx
-            });
-            xs.fill(0.0);
-            for (k, &w) in ev.iter().enumerate() {
-                if w == 0.0 {
-                    continue;
-                }
-                let w = h * w;
-                let fk = &self.fs[k * n..k * n + b];
-                for j in 0..b {
-                    xs[j] += w * fk[j];
-                }
-            }
             let (v0, v1) = (&self.v0[..b], &self.end.v[..b]);
-            lanes_sumsq(&mut acc, b, |j| {
-                let sv = av + rtol * v0[j].abs().max(v1[j].abs());
-                xs[j] / sv
+            crate::dispatch!(crate::simd::level(), {
+                scaled_sumsq(&mut acc, x0, x1, fs, n, &wx[..ex.len()], ax, rtol);
+                scaled_sumsq(&mut acc, v0, v1, fs, n, &wv[..ev.len()], av, rtol);
             });
             combine_lanes(&acc)
         };
-        let mut xs = std::mem::take(&mut self.xs);
-        let e5 = est(&self.pair.ex, &self.pair.ev, &mut xs);
-        let err = match &self.pair.e3 {
+        let e5 = est(&self.pair.ex, &self.pair.ev);
+        match &self.pair.e3 {
             None => (e5 / (2 * n) as f64).sqrt(),
             Some((ex3, ev3)) => {
-                let e3 = est(ex3, ev3, &mut xs);
+                let e3 = est(ex3, ev3);
                 let deno = e5 + 0.01 * e3;
                 if deno > 0.0 {
                     e5 / ((2 * n) as f64 * deno).sqrt()
@@ -399,9 +413,7 @@ impl Embedded {
                     0.0
                 }
             }
-        };
-        self.xs = xs;
-        err
+        }
     }
 
     /// Complete an accepted attempt: `a(x')` (if not yet), `v'`, `end.a`, `end.t`.
@@ -548,26 +560,16 @@ impl Embedded {
             return 1;
         }
         let (rtol, ax, av) = (self.settings.rtol, self.atol_x, self.atol_v);
-        let a0 = self.stage(0);
-        let (x1, v1, a1) = (&self.end.x, &self.end.v, &self.end.a);
-        let mut d = 0.0f64;
+        let b = self.bound.min(n);
         // Beads beyond the bound are zero at both ends and contribute exactly 0.
-        for j in 0..self.bound.min(n) {
-            let (x0, v0) = (self.x0[j], self.v0[j]);
-            // cubic - quintic at theta = 1/2 (module docs).
-            let dx = -h * (v0 - v1[j]) / 32.0 - h * h * (a0[j] + a1[j]) / 64.0;
-            let vq = (1.875 * (x1[j] - x0) - 0.4375 * h * (v0 + v1[j])
-                + 0.03125 * h * h * (a1[j] - a0[j]))
-                / h;
-            let vc = 0.5 * (v0 + v1[j]) + h * (a0[j] - a1[j]) / 8.0;
-            let sx = ax + rtol * x0.abs().max(x1[j].abs());
-            let sv = av + rtol * v0.abs().max(v1[j].abs());
-            // The quintic's velocity contains (x1 - x0) / h: on a very short step (a landing
-            // just before a release) that is rounding noise, not interpolation error.
-            let noise = 16.0 * f64::EPSILON * (x0.abs() + x1[j].abs()) / h;
-            let dv = ((vc - vq).abs() - noise).max(0.0);
-            d = d.max((dx / sx).abs()).max(dv / sv);
-        }
+        let (a0, xs0, vs0) = (&self.stage(0)[..b], &self.x0[..b], &self.v0[..b]);
+        let (x1, v1, a1) = (&self.end.x[..b], &self.end.v[..b], &self.end.a[..b]);
+        let mut acc = [0.0f64; LANES];
+        crate::dispatch!(
+            crate::simd::level(),
+            midpoint_sumsq(&mut acc, (xs0, vs0, a0), (x1, v1, a1), h, (rtol, ax, av))
+        );
+        let d = (combine_lanes(&acc) / (2 * n) as f64).sqrt();
         if d <= 1.0 {
             1
         } else {
@@ -589,42 +591,271 @@ fn positions(
     h2: f64,
     out: &mut [f64],
 ) {
-    let b = out.len();
-    let w0 = h2 * w[0];
-    let (x0, v0, f0) = (&x0[..b], &v0[..b], &fs[..b]);
-    for j in 0..b {
-        out[j] = x0[j] + ch * v0[j] + w0 * f0[j];
+    let mut ws = [0.0f64; MAX_STAGES];
+    let nw = w.len();
+    for (d, &wk) in ws.iter_mut().zip(w) {
+        *d = h2 * wk;
     }
-    for (k, &wk) in w.iter().enumerate().skip(1) {
-        if wk == 0.0 {
-            continue;
+    crate::dispatch!(
+        crate::simd::level(),
+        positions_blocked(x0, v0, fs, n, &ws[..nw], ch, out)
+    )
+}
+
+/// Most stages of a pair (DOP853 has 12).
+const MAX_STAGES: usize = 16;
+
+/// [`positions`] with the weights scaled by `h^2`, one pass over the beads in blocks of
+/// `LANES` held in registers (the same operations per bead, in the same order, as one pass
+/// per stage: `x0 + ch v0 + w_0 F_0`, then `+ w_k F_k` for every non-zero `w_k`).
+#[inline(always)]
+fn positions_blocked(
+    x0: &[f64],
+    v0: &[f64],
+    fs: &[f64],
+    n: usize,
+    ws: &[f64],
+    ch: f64,
+    out: &mut [f64],
+) {
+    let b = out.len();
+    let full = b - b % LANES;
+    let mut c = 0;
+    while c < full {
+        let mut acc = [0.0f64; LANES];
+        let (xb, vb, fb) = (&x0[c..c + LANES], &v0[c..c + LANES], &fs[c..c + LANES]);
+        for l in 0..LANES {
+            acc[l] = xb[l] + ch * vb[l] + ws[0] * fb[l];
         }
-        let wk = h2 * wk;
-        let fk = &fs[k * n..k * n + b];
-        for j in 0..b {
-            out[j] += wk * fk[j];
+        for (k, &wk) in ws.iter().enumerate().skip(1) {
+            if wk == 0.0 {
+                continue;
+            }
+            let fk = &fs[k * n + c..k * n + c + LANES];
+            for l in 0..LANES {
+                acc[l] += wk * fk[l];
+            }
         }
+        out[c..c + LANES].copy_from_slice(&acc);
+        c += LANES;
+    }
+    for j in full..b {
+        let mut y = x0[j] + ch * v0[j] + ws[0] * fs[j];
+        for (k, &wk) in ws.iter().enumerate().skip(1) {
+            if wk != 0.0 {
+                y += wk * fs[k * n + j];
+            }
+        }
+        out[j] = y;
+    }
+}
+
+/// `acc[j % LANES] += (sum_k w_k F_k[j] / (atol + rtol max(|y0_j|, |y1_j|)))^2` for
+/// `j < y0.len()`: one term of the error norm, in one pass with the estimate in registers
+/// (the same operations per bead as accumulating the estimate stage by stage from 0).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn scaled_sumsq(
+    acc: &mut [f64; LANES],
+    y0: &[f64],
+    y1: &[f64],
+    fs: &[f64],
+    n: usize,
+    ws: &[f64],
+    atol: f64,
+    rtol: f64,
+) {
+    let b = y0.len();
+    let full = b - b % LANES;
+    let mut c = 0;
+    while c < full {
+        let mut e = [0.0f64; LANES];
+        for (k, &wk) in ws.iter().enumerate() {
+            if wk == 0.0 {
+                continue;
+            }
+            let fk = &fs[k * n + c..k * n + c + LANES];
+            for l in 0..LANES {
+                e[l] += wk * fk[l];
+            }
+        }
+        let (yb0, yb1) = (&y0[c..c + LANES], &y1[c..c + LANES]);
+        for l in 0..LANES {
+            let sc = atol + rtol * yb0[l].abs().max(yb1[l].abs());
+            let q = e[l] / sc;
+            acc[l] += q * q;
+        }
+        c += LANES;
+    }
+    for j in full..b {
+        let mut e = 0.0;
+        for (k, &wk) in ws.iter().enumerate() {
+            if wk != 0.0 {
+                e += wk * fs[k * n + j];
+            }
+        }
+        let sc = atol + rtol * y0[j].abs().max(y1[j].abs());
+        let q = e / sc;
+        acc[j % LANES] += q * q;
+    }
+}
+
+/// The quintic Hermite of a step at `theta`, written as a combination of the stage
+/// accelerations (module docs): `x = x0 + theta h v0 + h^2 sum_k wx_k F_k`,
+/// `v = v0 + h sum_k wv_k F_k`, `a = sum_k wa_k F_k`, for beads `0..x0.len()`.
+#[allow(clippy::too_many_arguments)]
+fn dense_point(
+    pair: &NystromPair,
+    x0: &[f64],
+    v0: &[f64],
+    fs: &[f64],
+    n: usize,
+    th: f64,
+    h: f64,
+    (nx, nv, na): (&mut [f64], &mut [f64], &mut [f64]),
+) {
+    let s = pair.stages();
+    let (q, dq) = quintic_basis(th);
+    let ddq = quintic_basis_dd(th);
+    // Weights of stage k: the quintic's coefficients of h^2 a0 (k = 0), of x1 - x0 - h v0
+    // (= h^2 sum bx_k F_k), of h (v1 - v0) (= h^2 sum bv_k F_k) and of h^2 a1 (k = s - 1).
+    let w = |k: usize, c: &[f64; 6]| {
+        let mut w = c[3] * pair.bx[k] + c[4] * pair.bv[k];
+        if k == 0 {
+            w += c[2];
+        }
+        if k == s - 1 {
+            w += c[5];
+        }
+        w
+    };
+    let (h2, ch) = (h * h, th * h);
+    let mut ws = [[0.0f64; 3]; MAX_STAGES];
+    for (k, wk) in ws.iter_mut().enumerate().take(s) {
+        *wk = [h2 * w(k, &q), h * w(k, &dq), w(k, &ddq)];
+    }
+    crate::dispatch!(
+        crate::simd::level(),
+        dense_blocked(x0, v0, fs, n, &ws[..s], ch, (nx, nv, na))
+    );
+}
+
+/// [`dense_point`]'s sweep with the weights `(wx, wv, wa)` of each stage scaled by `h^2`,
+/// `h`, 1, in blocks of `LANES` held in registers.
+#[inline(always)]
+fn dense_blocked(
+    x0: &[f64],
+    v0: &[f64],
+    fs: &[f64],
+    n: usize,
+    ws: &[[f64; 3]],
+    ch: f64,
+    (nx, nv, na): (&mut [f64], &mut [f64], &mut [f64]),
+) {
+    let b = x0.len();
+    let full = b - b % LANES;
+    let mut c = 0;
+    while c < full {
+        let (mut ax, mut av, mut aa) = ([0.0f64; LANES], [0.0f64; LANES], [0.0f64; LANES]);
+        let (xb, vb, fb) = (&x0[c..c + LANES], &v0[c..c + LANES], &fs[c..c + LANES]);
+        let [wx, wv, wa] = ws[0];
+        for l in 0..LANES {
+            ax[l] = xb[l] + ch * vb[l] + wx * fb[l];
+            av[l] = vb[l] + wv * fb[l];
+            aa[l] = wa * fb[l];
+        }
+        for (k, &[wx, wv, wa]) in ws.iter().enumerate().skip(1) {
+            let fk = &fs[k * n + c..k * n + c + LANES];
+            for l in 0..LANES {
+                ax[l] += wx * fk[l];
+                av[l] += wv * fk[l];
+                aa[l] += wa * fk[l];
+            }
+        }
+        nx[c..c + LANES].copy_from_slice(&ax);
+        nv[c..c + LANES].copy_from_slice(&av);
+        na[c..c + LANES].copy_from_slice(&aa);
+        c += LANES;
+    }
+    for j in full..b {
+        let [wx, wv, wa] = ws[0];
+        let (mut x, mut v, mut a) = (
+            x0[j] + ch * v0[j] + wx * fs[j],
+            v0[j] + wv * fs[j],
+            wa * fs[j],
+        );
+        for (k, &[wx, wv, wa]) in ws.iter().enumerate().skip(1) {
+            let f = fs[k * n + j];
+            x += wx * f;
+            v += wv * f;
+            a += wa * f;
+        }
+        nx[j] = x;
+        nv[j] = v;
+        na[j] = a;
     }
 }
 
 /// Lanes of the error norm's sum of squares.
 const LANES: usize = 8;
 
-/// `acc[j % LANES] += q(j)^2` for `j in 0..len`.
+/// The weighted sum of squares of cubic - quintic Hermite at the step's midpoint (positions
+/// and velocities as two components per bead, the error norm's weights), in lanes.
 #[inline(always)]
-fn lanes_sumsq(acc: &mut [f64; LANES], len: usize, q: impl Fn(usize) -> f64) {
+fn midpoint_sumsq(
+    acc: &mut [f64; LANES],
+    (xs0, vs0, a0): (&[f64], &[f64], &[f64]),
+    (x1, v1, a1): (&[f64], &[f64], &[f64]),
+    h: f64,
+    (rtol, ax, av): (f64, f64, f64),
+) {
+    let ih = 1.0 / h;
+    // A function, not a closure: a closure is not compiled with the caller's target features.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn q(
+        x0: f64,
+        v0: f64,
+        a0: f64,
+        x1: f64,
+        v1: f64,
+        a1: f64,
+        (h, ih): (f64, f64),
+        (rtol, ax, av): (f64, f64, f64),
+    ) -> f64 {
+        let dx = -h * (v0 - v1) / 32.0 - h * h * (a0 + a1) / 64.0;
+        let vq = (1.875 * (x1 - x0) - 0.4375 * h * (v0 + v1) + 0.03125 * h * h * (a1 - a0)) * ih;
+        let vc = 0.5 * (v0 + v1) + h * (a0 - a1) / 8.0;
+        let sx = ax + rtol * x0.abs().max(x1.abs());
+        let sv = av + rtol * v0.abs().max(v1.abs());
+        // The quintic's velocity contains (x1 - x0) / h: on a very short step (a landing just
+        // before a release) that is rounding noise, not interpolation error.
+        let noise = 16.0 * f64::EPSILON * (x0.abs() + x1.abs()) * ih;
+        let dv = ((vc - vq).abs() - noise).max(0.0);
+        let (p, r) = (dx / sx, dv / sv);
+        p * p + r * r
+    }
+    let tol = (rtol, ax, av);
+    let len = xs0.len();
     let full = len - len % LANES;
     let mut c = 0;
     while c < full {
+        let r = c..c + LANES;
+        let (x0, v0, a0, x1, v1, a1) = (
+            &xs0[r.clone()],
+            &vs0[r.clone()],
+            &a0[r.clone()],
+            &x1[r.clone()],
+            &v1[r.clone()],
+            &a1[r],
+        );
         for l in 0..LANES {
-            let v = q(c + l);
-            acc[l] += v * v;
+            acc[l] += q(x0[l], v0[l], a0[l], x1[l], v1[l], a1[l], (h, ih), tol);
         }
         c += LANES;
     }
     for j in full..len {
-        let v = q(j);
-        acc[j % LANES] += v * v;
+        acc[j % LANES] += q(xs0[j], vs0[j], a0[j], x1[j], v1[j], a1[j], (h, ih), tol);
     }
 }
 
@@ -709,6 +940,20 @@ pub fn quintic_basis(t: f64) -> ([f64; 6], [f64; 6]) {
             0.5 * (3.0 * t2 - 8.0 * t3 + 5.0 * t4),
         ],
     )
+}
+
+/// Second derivatives (per unit `theta` squared) of the quintic Hermite basis of
+/// [`quintic_basis`].
+pub fn quintic_basis_dd(t: f64) -> [f64; 6] {
+    let (t2, t3) = (t * t, t * t * t);
+    [
+        -60.0 * t + 180.0 * t2 - 120.0 * t3,
+        -36.0 * t + 96.0 * t2 - 60.0 * t3,
+        1.0 - 9.0 * t + 18.0 * t2 - 10.0 * t3,
+        60.0 * t - 180.0 * t2 + 120.0 * t3,
+        -24.0 * t + 84.0 * t2 - 60.0 * t3,
+        3.0 * t - 12.0 * t2 + 10.0 * t3,
+    ]
 }
 
 /// Root in (0, 1] of the quintic Hermite with `p[0] > 0 >= p[3]` (bisection + secant).
@@ -798,6 +1043,7 @@ impl Integrator for Embedded {
         };
         self.bound = n;
         self.hand = self.act;
+        self.front = super::active::active_len(state);
         self.region = ActiveRegion::start(state);
         Ok(())
     }
@@ -834,11 +1080,20 @@ impl Integrator for Embedded {
             {
                 self.act = i + 1;
             }
+            self.front = if self.opts.full_sweep {
+                let (e, f) = (&self.end, self.front);
+                (f..n)
+                    .rev()
+                    .find(|&i| e.x[i] != 0.0 || e.v[i] != 0.0 || e.a[i] != 0.0)
+                    .map_or(f, |i| i + 1)
+            } else {
+                self.act
+            };
             self.m = self.choose_substeps();
             self.sub = 0;
-            // Inner sub-step states: x and v zero from `act` on (both ends are), `a` from
-            // `act + 1` on.
-            let reach = if self.m > 1 {
+            // Inner sub-step states: x and v zero from `act` on (both ends are); `a` too when
+            // it is interpolated, from `act + 1` on when it is evaluated.
+            let reach = if self.m > 1 && self.opts.substep_forces {
                 (self.act + 1).min(n)
             } else {
                 self.act
@@ -859,29 +1114,49 @@ impl Integrator for Embedded {
             next.t = self.end.t;
             return Ok(());
         }
-        // An inner sub-step end from the quintic Hermite of the step.
+        // An inner sub-step end from the quintic Hermite of the step, in its stage form
+        // (module docs), over the beads that are not zero at both ends.
         let h = self.end.t - self.t0;
         let th = f64::from(self.sub) / f64::from(self.m);
-        let (bs, d) = quintic_basis(th);
-        let a0 = &self.fs[..b];
-        let (x1, v1, a1) = (&self.end.x[..b], &self.end.v[..b], &self.end.a[..b]);
-        let (xs0, vs0) = (&self.x0[..b], &self.v0[..b]);
-        let (nx, nv) = (&mut next.x[..b], &mut next.v[..b]);
-        let h2 = h * h;
-        for j in 0..b {
-            let (x0, v0) = (xs0[j], vs0[j]);
-            let (p1, p2, p4, p5) = (h * v0, h2 * a0[j], h * v1[j], h2 * a1[j]);
-            nx[j] = bs[0] * x0 + bs[1] * p1 + bs[2] * p2 + bs[3] * x1[j] + bs[4] * p4 + bs[5] * p5;
-            nv[j] = (d[0] * x0 + d[1] * p1 + d[2] * p2 + d[3] * x1[j] + d[4] * p4 + d[5] * p5) / h;
-        }
         next.t = self.t0 + th * h;
-        let ma = (self.act + 1).min(n);
-        accelerations_prefix(chain, &next.x, &mut next.a, ma);
-        // The buffer may hold a stale state there (zero by the argument above, but cheap to
-        // make sure of).
-        next.a[ma..b].fill(0.0);
-        counters.force_evaluations += 1;
-        self.stats.substep_evaluations += 1;
+        let f = self.front.min(b);
+        let (nx, nv, na) = (&mut next.x[..b], &mut next.v[..b], &mut next.a[..b]);
+        dense_point(
+            &self.pair,
+            &self.x0[..f],
+            &self.v0[..f],
+            &self.fs,
+            n,
+            th,
+            h,
+            (&mut nx[..f], &mut nv[..f], &mut na[..f]),
+        );
+        nx[f..].fill(0.0);
+        nv[f..].fill(0.0);
+        na[f..].fill(0.0);
+        if !self.opts.substep_forces {
+            // Beads below the velocity's absolute tolerance at both ends are not resolved by
+            // the step (the controller's weights there are atol_v): there the quintic's second
+            // derivative is not even sign-faithful (the precursor ahead of the pulse grows
+            // by orders of magnitude within one step), while the observers read the sign of
+            // `a` as the mark of a velocity maximum. Linear interpolation of `a` keeps its
+            // sign (module docs).
+            let l = self.pair.stages() - 1;
+            let (a0, a1) = (&self.fs[..f], &self.fs[l * n..l * n + f]);
+            let (v0, v1) = (&self.v0[..f], &self.end.v[..f]);
+            let av = self.atol_v;
+            for j in 0..f {
+                if v0[j].abs() + v1[j].abs() < av {
+                    na[j] = (1.0 - th) * a0[j] + th * a1[j];
+                }
+            }
+        }
+        if self.opts.substep_forces {
+            let ma = (self.act + 1).min(n);
+            accelerations_prefix(chain, &next.x, &mut next.a, ma);
+            counters.force_evaluations += 1;
+            self.stats.substep_evaluations += 1;
+        }
         self.stats.substeps += 1;
         Ok(())
     }
