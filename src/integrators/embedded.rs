@@ -97,8 +97,8 @@
 use super::active::ActiveRegion;
 use super::diffsol_adapter::tolerances;
 use super::{Counters, Integrator, MethodInfo, Settings};
-use crate::chain::law::{Hertz, Law, Power};
-use crate::chain::{Chain, ContactLaw};
+
+use crate::chain::Chain;
 use crate::error::RunError;
 use crate::state::State;
 
@@ -330,7 +330,7 @@ impl Embedded {
                 h2,
                 &mut self.xs[..b],
             );
-            accelerations_prefix(chain, &self.xs, &mut rest[..n], ka);
+            chain.accelerations_prefix(&self.xs, &mut rest[..n], ka);
             counters.force_evaluations += 1;
         }
         // x' (the last stage's position).
@@ -354,7 +354,7 @@ impl Embedded {
         let n = self.n;
         let l = self.pair.stages() - 1;
         let ka = self.kernel_bound();
-        accelerations_prefix(chain, &self.end.x, &mut self.fs[l * n..(l + 1) * n], ka);
+        chain.accelerations_prefix(&self.end.x, &mut self.fs[l * n..(l + 1) * n], ka);
         counters.force_evaluations += 1;
     }
 
@@ -864,60 +864,6 @@ fn combine_lanes(a: &[f64; LANES]) -> f64 {
     ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]))
 }
 
-/// `a[0..m] = accelerations(x)[0..m]` bitwise, reading `x[0..min(m + 1, n)]`: the full force
-/// kernel when `m = n`; otherwise the same operations on the contacts `0..m` (contact `m - 1`
-/// sees bead `m`). Beads `m..n` of `a` are not written: the caller knows they are zero
-/// (every bead of `x` from `m` on is zero, so is every acceleration from `m + 1` on, and
-/// bead `m`'s is zero when bead `m - 1` is too: module docs).
-fn accelerations_prefix(chain: &Chain, x: &[f64], a: &mut [f64], m: usize) {
-    let n = chain.len();
-    if m >= n {
-        chain.accelerations(x, a);
-        return;
-    }
-    let pre = chain.precompression != 0.0;
-    let level = crate::simd::level();
-    match (chain.law, pre) {
-        (ContactLaw::Hertz, false) => {
-            crate::dispatch!(level, prefix_kernel::<Hertz, false>(chain, Hertz, x, a, m))
-        }
-        (ContactLaw::Hertz, true) => {
-            crate::dispatch!(level, prefix_kernel::<Hertz, true>(chain, Hertz, x, a, m))
-        }
-        (ContactLaw::Power(p), false) => prefix_kernel::<Power, false>(chain, Power(p), x, a, m),
-        (ContactLaw::Power(p), true) => prefix_kernel::<Power, true>(chain, Power(p), x, a, m),
-    }
-}
-
-/// The force kernel of `chain/forces.rs` restricted to beads `0..m`, `0 < m < n` (the same
-/// floating-point operations per bead).
-#[inline(always)]
-fn prefix_kernel<L: Law, const PRE: bool>(
-    chain: &Chain,
-    law: L,
-    x: &[f64],
-    a: &mut [f64],
-    m: usize,
-) {
-    let k = &chain.stiffness[..m];
-    let d0 = &chain.rest_overlap[..m];
-    let inv_m = &chain.inv_mass[..m];
-    let (x_l, x_r) = (&x[..m], &x[1..m + 1]);
-    let a = &mut a[..m];
-    let f_left = chain.left_boundary_force(law, x[0]);
-    for i in 0..m {
-        let mut d = x_l[i] - x_r[i];
-        if PRE {
-            d += d0[i];
-        }
-        a[i] = k[i] * law.pow_n(d.max(0.0));
-    }
-    for i in (1..m).rev() {
-        a[i] = (a[i - 1] - a[i]) * inv_m[i];
-    }
-    a[0] = (f_left - a[0]) * inv_m[0];
-}
-
 /// Quintic Hermite basis on [0, 1]: values and derivatives for `(p0, p0', p0'', p1, p1', p1'')`
 /// (derivatives per unit `theta`).
 pub fn quintic_basis(t: f64) -> ([f64; 6], [f64; 6]) {
@@ -1153,7 +1099,7 @@ impl Integrator for Embedded {
         }
         if self.opts.substep_forces {
             let ma = (self.act + 1).min(n);
-            accelerations_prefix(chain, &next.x, &mut next.a, ma);
+            chain.accelerations_prefix(&next.x, &mut next.a, ma);
             counters.force_evaluations += 1;
             self.stats.substep_evaluations += 1;
         }
