@@ -399,12 +399,25 @@ pub fn diagram(
                 ));
             }
         }
+        // Room on the right for the legend (about 20 entries): the lower left, where the
+        // legend used to sit, is exactly where the best methods' lines end.
+        let (lo, hi) = series
+            .iter()
+            .flat_map(|s| s.points.iter().map(|p| p.0))
+            .filter(|x| x.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |m, x| {
+                (m.0.min(x), m.1.max(x))
+            });
+        let x_range = (lo.is_finite() && hi > lo).then(|| {
+            let span = hi - lo;
+            (lo - 0.04 * span, hi + 0.6 * span)
+        });
         Panel {
             title: format!("{title}: {} error vs {cost_name}", o.name()),
-            x: Axis::new(format!("log10 {cost_name}"), None),
+            x: Axis::new(format!("log10 {cost_name}"), x_range),
             y: Axis::new(format!("log10 relative {} error", o.name()), None),
             series,
-            legend: LegendAt::LowerLeft,
+            legend: LegendAt::UpperRight,
         }
     };
     Figure {
@@ -414,7 +427,7 @@ pub fn diagram(
             panel("CPU seconds", |r| r.cpu_seconds),
         ],
         columns: 2,
-        panel_size: (760, 620),
+        panel_size: (1000, 680),
     }
 }
 
