@@ -1,4 +1,5 @@
-//! `step()` allocates nothing, for every fixed-step method: a counting global allocator
+//! `step()` allocates nothing, for every fixed-step method and granchain's own adaptive ones
+//! (the embedded pairs and rk4-contact; diffsol's methods are diffsol's): a counting global allocator
 //! (per thread, so the test harness's other threads do not count) around 200 steps on the
 //! paper chain after `start`.
 
@@ -58,4 +59,41 @@ fn step_does_not_allocate() {
         assert_eq!(n, 0, "{}: {n} allocations in 200 steps", m.info.name);
         assert!(cur.x.iter().any(|&x| x != 0.0));
     }
+}
+
+/// granchain's own adaptive methods (embedded pairs, with and without release landing, and the
+/// contact-aware RK4) allocate nothing per step either, over a run with contact releases.
+#[test]
+fn adaptive_step_does_not_allocate() {
+    let chain = paper_chain(40, 0.5).build().unwrap();
+    let s0 = struck(&chain, 1.0);
+    let own = granchain::integrators::METHODS
+        .iter()
+        .filter(|m| m.info.adaptive && !m.info.implicit && m.info.name != "tsit45");
+    let mut names = Vec::new();
+    for m in own {
+        let mut method = (m.make)(&granchain::integrators::Settings {
+            dt: 1e-7,
+            rtol: 1e-8,
+            atol: None,
+        });
+        method.start(&chain, &s0).unwrap();
+        let (mut cur, mut next) = (s0.clone(), State::zeros(chain.len()));
+        let mut c = Counters::default();
+        // A few steps first: scratch that grows lazily on the first step is not per step.
+        for _ in 0..5 {
+            method.step(&chain, &cur, &mut next, 1.0, &mut c).unwrap();
+            std::mem::swap(&mut cur, &mut next);
+        }
+        let before = ALLOCS.with(|a| a.get());
+        for _ in 0..300 {
+            method.step(&chain, &cur, &mut next, 1.0, &mut c).unwrap();
+            std::mem::swap(&mut cur, &mut next);
+        }
+        let n = ALLOCS.with(|a| a.get()) - before;
+        assert_eq!(n, 0, "{}: {n} allocations in 300 steps", m.info.name);
+        assert!(cur.x.iter().any(|&x| x != 0.0));
+        names.push(m.info.name);
+    }
+    assert!(names.len() >= 6, "tested {names:?}");
 }
