@@ -111,7 +111,11 @@ fn fused_velocity_verlet_is_bitwise_the_plain_one() {
         v[0] = 1.0;
         let s0 = State::at_rest_with_velocities(&chain, v);
         let messy = messy_state(&chain);
-        for start in [&s0, &messy] {
+        // Struck from the right end: the quiet beads are a prefix, skipped as well.
+        let mut v = vec![0.0; n];
+        v[n - 1] = -1.0;
+        let right = State::at_rest_with_velocities(&chain, v);
+        for start in [&s0, &messy, &right] {
             let plain = steps(&chain, start, Path::Plain, 3000, 2e-8);
             for &l in &Level::supported() {
                 for path in [Path::Fused(l), Path::FusedFull(l)] {
@@ -503,4 +507,45 @@ fn runge_kutta_engines_are_bitwise_the_textbook_passes() {
             "{name}: rkn4 engine vs textbook passes"
         );
     }
+}
+
+/// A pulse launched from the right end: velocity Verlet skips the quiet beads on its left (a
+/// prefix), and the whole run is bitwise the full sweep's.
+#[test]
+fn quiet_prefix_is_skipped_without_changing_a_bit() {
+    let chain = ChainBuilder::alternating(120, 0.5, R, RHO, STEEL)
+        .build()
+        .unwrap();
+    let mut v = vec![0.0; 120];
+    v[119] = -1.0;
+    let s0 = State::at_rest_with_velocities(&chain, v);
+    let mut fast = VelocityVerlet::with_path(1e-7, Path::Fused(granchain::simd::level()));
+    let mut full = VelocityVerlet::with_path(1e-7, Path::FusedFull(Level::Portable));
+    for m in [&mut fast, &mut full] {
+        m.start(&chain, &s0).unwrap();
+    }
+    let (mut a, mut a_next) = (s0.clone(), State::zeros(120));
+    let (mut b, mut b_next) = (s0.clone(), State::zeros(120));
+    let mut c = Counters::default();
+    // 3 ms: the pulse (about 13 beads per ms) covers some 40 beads.
+    for _ in 0..30_000 {
+        fast.step(&chain, &a, &mut a_next, f64::INFINITY, &mut c)
+            .unwrap();
+        full.step(&chain, &b, &mut b_next, f64::INFINITY, &mut c)
+            .unwrap();
+        std::mem::swap(&mut a, &mut a_next);
+        std::mem::swap(&mut b, &mut b_next);
+    }
+    let bits = |s: &State| -> Vec<u64> {
+        s.x.iter()
+            .chain(&s.v)
+            .chain(&s.a)
+            .map(|x| x.to_bits())
+            .collect()
+    };
+    assert_eq!(bits(&a), bits(&b));
+    // The pulse has moved (bead 90 is in motion) but has not reached the left part.
+    assert!(a.v[90] != 0.0, "the pulse did not travel");
+    let q = fast.quiet_len();
+    assert!(q > 10 && q < 90, "quiet prefix {q} beads");
 }

@@ -33,6 +33,7 @@ pub(crate) unsafe fn velocity_verlet<const PRE: bool>(
     h: f64,
     cur: &State,
     next: &mut State,
+    lo: usize,
     hi: usize,
 ) {
     let law = super::law::Hertz;
@@ -43,7 +44,18 @@ pub(crate) unsafe fn velocity_verlet<const PRE: bool>(
     assert!(chain.inv_mass.len() >= n);
     let half_h = 0.5 * h;
     let drift = |i: usize| cur.x[i] + h * (cur.v[i] + half_h * cur.a[i]);
-    let mut f_prev = chain.left_boundary_force(law, drift(0));
+    assert!(lo < hi || (lo == 0 && hi == 0));
+    // The force on the left of bead lo (see the AVX-512 version).
+    let mut f_prev = if lo == 0 {
+        chain.left_boundary_force(law, drift(0))
+    } else {
+        let mut d = drift(lo - 1) - drift(lo);
+        if PRE {
+            d += chain.rest_overlap[lo - 1];
+        }
+        let d = d.max(0.0);
+        chain.stiffness[lo - 1] * (d * d.sqrt())
+    };
     let f_right = if hi == n {
         chain.right_boundary_force(law, drift(n - 1))
     } else {
@@ -64,7 +76,7 @@ pub(crate) unsafe fn velocity_verlet<const PRE: bool>(
     let hh = _mm256_set1_pd(half_h);
     let mut prev_rot = _mm256_set1_pd(f_prev);
     let vend = hi.min(n - 1);
-    let mut i = 0;
+    let mut i = lo;
     while i + 4 <= vend {
         let vh = _mm256_add_pd(
             _mm256_loadu_pd(v.add(i)),
@@ -90,7 +102,7 @@ pub(crate) unsafe fn velocity_verlet<const PRE: bool>(
         prev_rot = rot;
         i += 4;
     }
-    if i > 0 {
+    if i > lo {
         // prev_rot's lane 0 is the last force of the last chunk.
         f_prev = _mm256_cvtsd_f64(prev_rot);
     }

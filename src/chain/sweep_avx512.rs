@@ -53,6 +53,7 @@ pub(crate) unsafe fn velocity_verlet<const PRE: bool>(
     h: f64,
     cur: &State,
     next: &mut State,
+    lo: usize,
     hi: usize,
 ) {
     let law = super::law::Hertz;
@@ -63,7 +64,19 @@ pub(crate) unsafe fn velocity_verlet<const PRE: bool>(
     assert!(chain.inv_mass.len() >= n);
     let half_h = 0.5 * h;
     let drift = |i: usize| cur.x[i] + h * (cur.v[i] + half_h * cur.a[i]);
-    let f_left = chain.left_boundary_force(law, drift(0));
+    assert!(lo < hi || (lo == 0 && hi == 0));
+    // The force on the left of bead lo: the left boundary, or contact lo-1 (between two beads
+    // at rest when lo > 0, drifted exactly as the full sweep drifts them).
+    let f_left = if lo == 0 {
+        chain.left_boundary_force(law, drift(0))
+    } else {
+        let mut d = drift(lo - 1) - drift(lo);
+        if PRE {
+            d += chain.rest_overlap[lo - 1];
+        }
+        let d = d.max(0.0);
+        chain.stiffness[lo - 1] * (d * d.sqrt())
+    };
     let f_right = if hi == n {
         chain.right_boundary_force(law, drift(n - 1))
     } else {
@@ -85,7 +98,7 @@ pub(crate) unsafe fn velocity_verlet<const PRE: bool>(
     let mut carry = _mm512_set1_pd(f_left);
     // Chunk i..i+8 needs contacts i..i+8, i.e. beads up to i+8 < N, all below hi.
     let vend = hi.min(n - 1);
-    let mut i = 0;
+    let mut i = lo;
     // Half-kicked velocities and drifted positions of the current chunk, carried from the
     // previous iteration, which formed them as its "next" chunk.
     let drift8 = |i: usize, m: __mmask8| {
@@ -98,8 +111,8 @@ pub(crate) unsafe fn velocity_verlet<const PRE: bool>(
             _mm512_add_pd(_mm512_maskz_loadu_pd(m, x.add(i)), _mm512_mul_pd(hv, vh)),
         )
     };
-    let (mut vh, mut xl) = if vend >= 8 {
-        drift8(0, 0xff)
+    let (mut vh, mut xl) = if i + 8 <= vend {
+        drift8(i, 0xff)
     } else {
         (_mm512_setzero_pd(), _mm512_setzero_pd())
     };

@@ -4,6 +4,12 @@
 //!
 //! The two state buffers the driver swaps may hold stale values beyond what this step writes;
 //! [`ActiveRegion::prepare`] zeroes them only when the buffer is not known to be clean there.
+//!
+//! The same holds at the other end: beads `0..quiet` that are exactly zero (a pulse launched
+//! from the right end or from the middle has not reached them) stay zero, except that bead
+//! `quiet - 1` may start to move. Velocity Verlet skips them too ([`ActiveRegion::stage_start`],
+//! [`ActiveRegion::prepare_range`], [`ActiveRegion::grow_range`]); the observers still look
+//! at `0..active` (quiet beads have no events and add exactly zero to the invariants).
 
 use crate::state::State;
 
@@ -11,9 +17,11 @@ use crate::state::State;
 pub struct ActiveRegion {
     /// Beads `active..N` are exactly zero in the current state.
     pub active: usize,
-    /// For each buffer seen (keyed by the address of its `x`): beads beyond this count are
-    /// known to be zero in it.
-    written: [(usize, usize); 2],
+    /// Beads `0..quiet` are exactly zero in the current state (0 unless a method tracks it).
+    pub quiet: usize,
+    /// For each buffer seen (keyed by the address of its `x`): beads outside `lo..hi` are
+    /// known to be zero in it, as `(key, lo, hi)`.
+    written: [(usize, usize, usize); 2],
 }
 
 /// Number of leading beads of `s` that are not all zero (x, v and a).
@@ -24,42 +32,78 @@ pub fn active_len(s: &State) -> usize {
         .map_or(0, |i| i + 1)
 }
 
+/// Number of leading beads of `s` that are all zero (x, v and a).
+pub fn quiet_len(s: &State) -> usize {
+    (0..s.x.len())
+        .find(|&i| s.x[i] != 0.0 || s.v[i] != 0.0 || s.a[i] != 0.0)
+        .unwrap_or(s.x.len())
+}
+
 impl ActiveRegion {
     pub fn start(state: &State) -> Self {
+        let active = active_len(state);
         ActiveRegion {
-            active: active_len(state),
-            written: [(0, 0); 2],
+            active,
+            quiet: quiet_len(state).min(active),
+            written: [(0, 0, 0); 2],
         }
     }
 
     /// Make sure beads `hi..N` of `next` are zero, then record that `next` is written up to
     /// `hi` only.
     pub fn prepare(&mut self, next: &mut State, hi: usize) {
+        self.prepare_range(next, 0, hi)
+    }
+
+    /// Make sure beads outside `lo..hi` of `next` are zero, then record that `next` is written
+    /// there only.
+    pub fn prepare_range(&mut self, next: &mut State, lo: usize, hi: usize) {
         let key = next.x.as_ptr() as usize;
         let n = next.x.len();
-        let slot = match self.written.iter().position(|(k, _)| *k == key) {
+        let slot = match self.written.iter().position(|w| w.0 == key) {
             Some(s) => s,
             None => {
                 // A buffer not seen before: anything may be in it.
                 let s = if self.written[0].0 == 0 { 0 } else { 1 };
-                self.written[s] = (key, n);
+                self.written[s] = (key, 0, n);
                 s
             }
         };
-        let dirty = self.written[slot].1;
-        if dirty > hi {
-            next.x[hi..dirty].fill(0.0);
-            next.v[hi..dirty].fill(0.0);
-            next.a[hi..dirty].fill(0.0);
+        let (_, wlo, whi) = self.written[slot];
+        let mut zero = |r: std::ops::Range<usize>| {
+            next.x[r.clone()].fill(0.0);
+            next.v[r.clone()].fill(0.0);
+            next.a[r].fill(0.0);
+        };
+        if whi > hi {
+            zero(hi.max(wlo)..whi);
         }
-        self.written[slot].1 = hi;
+        if wlo < lo {
+            zero(wlo..lo.min(whi));
+        }
+        self.written[slot] = (key, lo, hi);
     }
 
     /// Record that `next` is written up to `hi` (after a stage that may have grown it).
     pub fn wrote(&mut self, next: &State, hi: usize) {
         let key = next.x.as_ptr() as usize;
-        if let Some(s) = self.written.iter().position(|(k, _)| *k == key) {
-            self.written[s].1 = self.written[s].1.max(hi);
+        if let Some(s) = self.written.iter().position(|w| w.0 == key) {
+            self.written[s].2 = self.written[s].2.max(hi);
+        }
+    }
+
+    /// The first bead a stage must sweep: the last quiet bead may start to move.
+    pub fn stage_start(&self) -> usize {
+        self.quiet.saturating_sub(1)
+    }
+
+    /// After a step that wrote beads `lo..hi`: [`ActiveRegion::grow`], and shrink the quiet
+    /// prefix if its last bead started to move.
+    pub fn grow_range(&mut self, x: &[f64], v: &[f64], a: &[f64], lo: usize, hi: usize) {
+        self.grow(x, v, a, hi);
+        let to = self.quiet.min(hi);
+        if let Some(i) = (lo..to).find(|&i| x[i] != 0.0 || v[i] != 0.0 || a[i] != 0.0) {
+            self.quiet = i;
         }
     }
 

@@ -82,6 +82,13 @@ impl VelocityVerlet {
     }
 }
 
+impl VelocityVerlet {
+    /// Leading beads known to be exactly zero in the last state (skipped by the fused path).
+    pub fn quiet_len(&self) -> usize {
+        self.region.quiet
+    }
+}
+
 impl Integrator for VelocityVerlet {
     fn info(&self) -> &'static MethodInfo {
         &ENTRY.info
@@ -121,10 +128,11 @@ impl Integrator for VelocityVerlet {
             Path::Fused(level) => {
                 // Only the first bead beyond the active region can start to move (its left
                 // neighbour pushes it); every bead after it sees unchanged zero-state forces.
-                let hi = self.region.stage_end(n);
-                self.region.prepare(next, hi);
-                fused_step_at(level, chain, h, cur, next, hi, &mut self.forces);
-                self.region.grow(&next.x, &next.v, &next.a, hi);
+                // Likewise at the other end: beads before the last quiet one stay zero.
+                let (lo, hi) = (self.region.stage_start(), self.region.stage_end(n));
+                self.region.prepare_range(next, lo, hi);
+                fused_range_at(level, chain, h, cur, next, lo, hi, &mut self.forces);
+                self.region.grow_range(&next.x, &next.v, &next.a, lo, hi);
             }
         }
         next.t = t_new;
@@ -164,15 +172,31 @@ pub fn fused_step_at(
     hi: usize,
     f: &mut [f64],
 ) {
+    fused_range_at(level, chain, h, cur, next, 0, hi, f)
+}
+
+/// The fused sweep over beads `lo..hi` compiled for `level`; beads `0..lo` and `hi..N` of
+/// `cur` must be exactly zero when `lo > 0` or `hi < N`, and `lo < hi` unless both are 0.
+#[allow(clippy::too_many_arguments)]
+pub fn fused_range_at(
+    level: Level,
+    chain: &Chain,
+    h: f64,
+    cur: &State,
+    next: &mut State,
+    lo: usize,
+    hi: usize,
+    f: &mut [f64],
+) {
     let pre = chain.precompression != 0.0;
     #[cfg(target_arch = "x86_64")]
     if level == Level::Avx512 && chain.law == ContactLaw::Hertz {
         // SAFETY: the level is never above what the CPU supports (`simd::level`).
         unsafe {
             if pre {
-                crate::chain::sweep_avx512::velocity_verlet::<true>(chain, h, cur, next, hi);
+                crate::chain::sweep_avx512::velocity_verlet::<true>(chain, h, cur, next, lo, hi);
             } else {
-                crate::chain::sweep_avx512::velocity_verlet::<false>(chain, h, cur, next, hi);
+                crate::chain::sweep_avx512::velocity_verlet::<false>(chain, h, cur, next, lo, hi);
             }
         }
         return;
@@ -182,9 +206,9 @@ pub fn fused_step_at(
         // SAFETY: as above.
         unsafe {
             if pre {
-                crate::chain::sweep_avx2::velocity_verlet::<true>(chain, h, cur, next, hi);
+                crate::chain::sweep_avx2::velocity_verlet::<true>(chain, h, cur, next, lo, hi);
             } else {
-                crate::chain::sweep_avx2::velocity_verlet::<false>(chain, h, cur, next, hi);
+                crate::chain::sweep_avx2::velocity_verlet::<false>(chain, h, cur, next, lo, hi);
             }
         }
         return;
@@ -192,19 +216,22 @@ pub fn fused_step_at(
     match (chain.law, pre) {
         (ContactLaw::Hertz, false) => crate::dispatch!(
             level,
-            fused::<Hertz, false>(chain, Hertz, h, cur, next, hi, f)
+            fused::<Hertz, false>(chain, Hertz, h, cur, next, lo, hi, f)
         ),
         (ContactLaw::Hertz, true) => crate::dispatch!(
             level,
-            fused::<Hertz, true>(chain, Hertz, h, cur, next, hi, f)
+            fused::<Hertz, true>(chain, Hertz, h, cur, next, lo, hi, f)
         ),
         (ContactLaw::Power(p), false) => {
-            fused::<Power, false>(chain, Power(p), h, cur, next, hi, f)
+            fused::<Power, false>(chain, Power(p), h, cur, next, lo, hi, f)
         }
-        (ContactLaw::Power(p), true) => fused::<Power, true>(chain, Power(p), h, cur, next, hi, f),
+        (ContactLaw::Power(p), true) => {
+            fused::<Power, true>(chain, Power(p), h, cur, next, lo, hi, f)
+        }
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn fused<L: Law, const PRE: bool>(
     chain: &Chain,
@@ -212,6 +239,7 @@ fn fused<L: Law, const PRE: bool>(
     h: f64,
     cur: &State,
     next: &mut State,
+    lo: usize,
     hi: usize,
     f: &mut [f64],
 ) {
@@ -221,7 +249,7 @@ fn fused<L: Law, const PRE: bool>(
     let (xn, vn, an) = (&mut next.x[..n], &mut next.v[..n], &mut next.a[..n]);
     let f = &mut f[..BLOCK + 1];
     let mut f_prev = 0.0;
-    let mut b = 0;
+    let mut b = lo;
     while b < hi {
         let e = (b + BLOCK).min(hi); // beads b..e are updated
         let xe = (e + 1).min(n); // drift b..xe: contact e-1 needs bead e
@@ -235,6 +263,14 @@ fn fused<L: Law, const PRE: bool>(
         }
         if b == 0 {
             f_prev = chain.left_boundary_force(law, xn[0]);
+        } else if b == lo {
+            // Contact lo-1 between two beads at rest (drifted exactly as the full sweep would).
+            let xl = x[lo - 1] + h * (v[lo - 1] + half_h * a[lo - 1]);
+            let mut d = xl - xn[lo];
+            if PRE {
+                d += chain.rest_overlap[lo - 1];
+            }
+            f_prev = chain.stiffness[lo - 1] * law.pow_n(d.max(0.0));
         }
         f[0] = f_prev;
         let ce = e.min(n - 1); // contacts b..ce
