@@ -118,6 +118,27 @@ impl Chain {
         f
     }
 
+    /// The force on the left side of bead `i`, from the displacements `x_left` of bead `i - 1`
+    /// (ignored when `i == 0`) and `x_i` of bead `i`: the left boundary force for bead 0,
+    /// contact `i - 1`'s force otherwise. The sweeps that start at bead `i > 0` use it.
+    #[inline(always)]
+    pub(crate) fn force_left_of<L: Law, const PRE: bool>(
+        &self,
+        law: L,
+        i: usize,
+        x_left: f64,
+        x_i: f64,
+    ) -> f64 {
+        if i == 0 {
+            return self.left_boundary_force(law, x_i);
+        }
+        let mut d = x_left - x_i;
+        if PRE {
+            d += self.rest_overlap[i - 1];
+        }
+        self.stiffness[i - 1] * law.pow_n(d.max(0.0))
+    }
+
     /// Force pushing bead N to the left from its right side, for its displacement `xn`.
     #[inline(always)]
     pub(crate) fn right_boundary_force<L: Law>(&self, law: L, xn: f64) -> f64 {

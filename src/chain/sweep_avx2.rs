@@ -45,17 +45,9 @@ pub(crate) unsafe fn velocity_verlet<const PRE: bool>(
     let half_h = 0.5 * h;
     let drift = |i: usize| cur.x[i] + h * (cur.v[i] + half_h * cur.a[i]);
     assert!(lo < hi || (lo == 0 && hi == 0));
-    // The force on the left of bead lo (see the AVX-512 version).
-    let mut f_prev = if lo == 0 {
-        chain.left_boundary_force(law, drift(0))
-    } else {
-        let mut d = drift(lo - 1) - drift(lo);
-        if PRE {
-            d += chain.rest_overlap[lo - 1];
-        }
-        let d = d.max(0.0);
-        chain.stiffness[lo - 1] * (d * d.sqrt())
-    };
+    // The force on the left of bead lo: the left boundary, or contact lo-1 (between two beads
+    // at rest when lo > 0, drifted exactly as the full sweep drifts them).
+    let mut f_prev = chain.force_left_of::<_, PRE>(law, lo, drift(lo.max(1) - 1), drift(lo));
     let f_right = if hi == n {
         chain.right_boundary_force(law, drift(n - 1))
     } else {

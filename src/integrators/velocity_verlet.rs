@@ -261,16 +261,12 @@ fn fused<L: Law, const PRE: bool>(
         {
             *xo = xi + h * (vi + half_h * ai);
         }
-        if b == 0 {
-            f_prev = chain.left_boundary_force(law, xn[0]);
-        } else if b == lo {
-            // Contact lo-1 between two beads at rest (drifted exactly as the full sweep would).
-            let xl = x[lo - 1] + h * (v[lo - 1] + half_h * a[lo - 1]);
-            let mut d = xl - xn[lo];
-            if PRE {
-                d += chain.rest_overlap[lo - 1];
-            }
-            f_prev = chain.stiffness[lo - 1] * law.pow_n(d.max(0.0));
+        if b == lo {
+            // The left boundary, or contact lo-1 between two beads at rest (drifted exactly as
+            // the full sweep would).
+            let l = lo.max(1) - 1;
+            let xl = x[l] + h * (v[l] + half_h * a[l]);
+            f_prev = chain.force_left_of::<L, PRE>(law, lo, xl, xn[lo]);
         }
         f[0] = f_prev;
         let ce = e.min(n - 1); // contacts b..ce
