@@ -10,6 +10,15 @@ use granchain::run::{self, Stop};
 use granchain::simd::Level;
 use granchain::state::State;
 
+/// Every bit of a state's displacements, velocities and accelerations.
+fn bits(s: &State) -> Vec<u64> {
+    s.x.iter()
+        .chain(&s.v)
+        .chain(&s.a)
+        .map(|x| x.to_bits())
+        .collect()
+}
+
 fn chains() -> Vec<(&'static str, Chain)> {
     vec![
         (
@@ -330,13 +339,6 @@ fn runge_kutta_engines_active_region_is_bitwise_the_full_sweep() {
             };
             let (full, _) = run(false);
             let (fast, active) = run(true);
-            let bits = |s: &State| -> Vec<u64> {
-                s.x.iter()
-                    .chain(&s.v)
-                    .chain(&s.a)
-                    .map(|x| x.to_bits())
-                    .collect()
-            };
             assert_eq!(bits(&fast), bits(&full), "{name} engine {which}");
             if n > 100 && chain.precompression == 0.0 {
                 let a = active.unwrap();
@@ -395,13 +397,6 @@ fn runge_kutta_engines_are_bitwise_the_textbook_passes() {
                 std::mem::swap(&mut cur, &mut next);
             }
             cur
-        };
-        let bits = |s: &State| -> Vec<u64> {
-            s.x.iter()
-                .chain(&s.v)
-                .chain(&s.a)
-                .map(|x| x.to_bits())
-                .collect()
         };
         // Runge-Kutta 4 on (x, v)' = (v, a(x)).
         let tab = rk4::tableau();
@@ -536,13 +531,6 @@ fn quiet_prefix_is_skipped_without_changing_a_bit() {
         std::mem::swap(&mut a, &mut a_next);
         std::mem::swap(&mut b, &mut b_next);
     }
-    let bits = |s: &State| -> Vec<u64> {
-        s.x.iter()
-            .chain(&s.v)
-            .chain(&s.a)
-            .map(|x| x.to_bits())
-            .collect()
-    };
     assert_eq!(bits(&a), bits(&b));
     // The pulse has moved (bead 90 is in motion) but has not reached the left part.
     assert!(a.v[90] != 0.0, "the pulse did not travel");

@@ -27,6 +27,13 @@ pub(crate) fn lane_sum(m: usize, mut f: impl FnMut(usize) -> f64) -> f64 {
     for (j, a) in acc.iter_mut().enumerate().take(m - full) {
         *a += f(full + j);
     }
+    combine_lanes(&acc)
+}
+
+/// Eight lane sums combined pairwise in a fixed order (shared by every lane-summed
+/// reduction, so that they all round alike).
+#[inline(always)]
+pub fn combine_lanes(acc: &[f64; 8]) -> f64 {
     ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]))
 }
 

@@ -139,6 +139,51 @@ impl Chain {
         self.stiffness[i - 1] * law.pow_n(d.max(0.0))
     }
 
+    /// Shape checks of a hand-written velocity-Verlet sweep over beads `lo..hi` (which index
+    /// raw pointers after them) and its two end forces, from the drifted displacements: the
+    /// force on the left of bead `lo` and, when `hi = N`, the right boundary force.
+    #[inline(always)]
+    pub(crate) fn vv_sweep_ends<const PRE: bool>(
+        &self,
+        h: f64,
+        cur: &crate::state::State,
+        next: &crate::state::State,
+        lo: usize,
+        hi: usize,
+    ) -> (f64, f64) {
+        let n = self.len();
+        assert!(hi <= n && n >= 1 && (lo < hi || (lo == 0 && hi == 0)));
+        assert!(cur.x.len() == n && cur.v.len() == n && cur.a.len() == n);
+        assert!(next.x.len() == n && next.v.len() == n && next.a.len() == n);
+        assert!(self.stiffness.len() + 1 >= n && self.rest_overlap.len() + 1 >= n);
+        assert!(self.inv_mass.len() >= n);
+        let half_h = 0.5 * h;
+        let drift = |i: usize| cur.x[i] + h * (cur.v[i] + half_h * cur.a[i]);
+        // Contact lo-1 sits between two beads at rest when lo > 0, drifted exactly as the full
+        // sweep drifts them.
+        let f_left = self.force_left_of::<_, PRE>(Hertz, lo, drift(lo.max(1) - 1), drift(lo));
+        let f_right = if hi == n {
+            self.right_boundary_force(Hertz, drift(n - 1))
+        } else {
+            0.0
+        };
+        (f_left, f_right)
+    }
+
+    /// Shape checks of a hand-written sweep over beads `0..m` of displacements `x` (with `a`
+    /// and, for stages, `v` of the same length) and its two end forces from `x` as it is.
+    #[inline(always)]
+    pub(crate) fn sweep_ends(&self, x: &[f64], a_len: usize, m: usize) -> (f64, f64) {
+        let n = self.len();
+        assert!(m <= n && n >= 1 && x.len() == n && a_len >= m);
+        assert!(self.stiffness.len() + 1 >= n && self.rest_overlap.len() + 1 >= n);
+        assert!(self.inv_mass.len() >= n);
+        (
+            self.left_boundary_force(Hertz, x[0]),
+            self.right_boundary_force(Hertz, x[n - 1]),
+        )
+    }
+
     /// Force pushing bead N to the left from its right side, for its displacement `xn`.
     #[inline(always)]
     pub(crate) fn right_boundary_force<L: Law>(&self, law: L, xn: f64) -> f64 {

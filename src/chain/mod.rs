@@ -11,6 +11,7 @@
 
 mod builder;
 mod energy;
+pub use energy::combine_lanes;
 pub mod forces;
 mod jacobian;
 pub mod law;

@@ -36,23 +36,10 @@ pub(crate) unsafe fn velocity_verlet<const PRE: bool>(
     lo: usize,
     hi: usize,
 ) {
-    let law = super::law::Hertz;
     let n = chain.len();
-    assert!(hi <= n && cur.x.len() == n && next.x.len() == n && n >= 1);
-    assert!(cur.v.len() == n && cur.a.len() == n && next.v.len() == n && next.a.len() == n);
-    assert!(chain.stiffness.len() + 1 >= n && chain.rest_overlap.len() + 1 >= n);
-    assert!(chain.inv_mass.len() >= n);
+    let (mut f_prev, f_right) = chain.vv_sweep_ends::<PRE>(h, cur, next, lo, hi);
     let half_h = 0.5 * h;
     let drift = |i: usize| cur.x[i] + h * (cur.v[i] + half_h * cur.a[i]);
-    assert!(lo < hi || (lo == 0 && hi == 0));
-    // The force on the left of bead lo: the left boundary, or contact lo-1 (between two beads
-    // at rest when lo > 0, drifted exactly as the full sweep drifts them).
-    let mut f_prev = chain.force_left_of::<_, PRE>(law, lo, drift(lo.max(1) - 1), drift(lo));
-    let f_right = if hi == n {
-        chain.right_boundary_force(law, drift(n - 1))
-    } else {
-        0.0
-    };
     let (x, v, a) = (cur.x.as_ptr(), cur.v.as_ptr(), cur.a.as_ptr());
     let (xn, vn, an) = (
         next.x.as_mut_ptr(),
@@ -131,13 +118,10 @@ pub(crate) unsafe fn kick_drift_stage<const PRE: bool>(
     d: f64,
     hi: usize,
 ) {
-    let law = super::law::Hertz;
     let n = chain.len();
-    assert!(hi <= n && s.x.len() == n && s.v.len() == n && s.a.len() == n && n >= 1);
-    assert!(chain.stiffness.len() + 1 >= n && chain.rest_overlap.len() + 1 >= n);
-    assert!(chain.inv_mass.len() >= n);
-    let mut f_prev = chain.left_boundary_force(law, s.x[0]);
-    let f_right = chain.right_boundary_force(law, s.x[n - 1]);
+    assert!(s.v.len() == n && s.a.len() == n);
+    // Boundary forces from the displacements before this stage's drift.
+    let (mut f_prev, f_right) = chain.sweep_ends(&s.x, s.a.len(), hi);
     let (x, v, a) = (s.x.as_mut_ptr(), s.v.as_mut_ptr(), s.a.as_mut_ptr());
     let (k, d0, inv_m) = (
         chain.stiffness.as_ptr(),

@@ -399,7 +399,7 @@ impl Embedded {
                 scaled_sumsq(&mut acc, x0, x1, fs, n, &wx[..ex.len()], ax, rtol);
                 scaled_sumsq(&mut acc, v0, v1, fs, n, &wv[..ev.len()], av, rtol);
             });
-            combine_lanes(&acc)
+            crate::chain::combine_lanes(&acc)
         };
         let e5 = est(&self.pair.ex, &self.pair.ev);
         match &self.pair.e3 {
@@ -569,7 +569,7 @@ impl Embedded {
             crate::simd::level(),
             midpoint_sumsq(&mut acc, (xs0, vs0, a0), (x1, v1, a1), h, (rtol, ax, av))
         );
-        let d = (combine_lanes(&acc) / (2 * n) as f64).sqrt();
+        let d = (crate::chain::combine_lanes(&acc) / (2 * n) as f64).sqrt();
         if d <= 1.0 {
             1
         } else {
@@ -857,11 +857,6 @@ fn midpoint_sumsq(
     for j in full..len {
         acc[j % LANES] += q(xs0[j], vs0[j], a0[j], x1[j], v1[j], a1[j], (h, ih), tol);
     }
-}
-
-/// The lanes summed pairwise in a fixed order.
-fn combine_lanes(a: &[f64; LANES]) -> f64 {
-    ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]))
 }
 
 /// Quintic Hermite basis on [0, 1]: values and derivatives for `(p0, p0', p0'', p1, p1', p1'')`
