@@ -25,6 +25,7 @@ pub mod error;
 pub mod integrators;
 pub mod observe;
 pub mod output;
+pub mod progress;
 pub mod report;
 pub mod reproduce;
 pub mod run;

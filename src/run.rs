@@ -91,6 +91,26 @@ pub fn peak_time_limit(chain: &Chain, k: usize, speed: f64) -> f64 {
     10.0 * 1.19 * t0 * (k as f64 + 2.0)
 }
 
+/// Run a checked config: build its method, start from its initial state (beads at rest at
+/// their positions, with the config's velocities) and [`run`] it with the observers it asks
+/// for. This is the one way every caller (command line, validation, study, sweeps,
+/// reproductions, benchmarks) runs a chain.
+pub fn simulate(
+    resolved: &crate::config::Resolved,
+    progress: Option<&dyn Fn(f64)>,
+) -> Result<RunOutput, RunError> {
+    let mut method = (resolved.method.make)(&resolved.settings);
+    let initial = State::at_rest_with_velocities(&resolved.chain, resolved.velocities.clone());
+    run(
+        &resolved.chain,
+        initial,
+        method.as_mut(),
+        resolved.stop,
+        &resolved.observe,
+        progress,
+    )
+}
+
 /// Run `method` on `chain` from `initial` until `stop`, with the observers `observe` asks for.
 /// `progress` gets a fraction in [0, 1] now and then.
 pub fn run(
