@@ -26,7 +26,7 @@ pub const BEAD100_SETTINGS: [(&str, f64, f64); 5] = [
 /// the peak and invariant observers.
 pub fn bead100_config(method: &str, dt: f64, rtol: f64) -> Config {
     let mut cfg = Config::default();
-    cfg.chain.gamma = 1.0;
+    cfg.chain.kind = crate::config::ChainKind::Alternating { gamma: 1.0 };
     cfg.chain.beads = 256;
     cfg.stop.peak_passed_bead = Some(BEAD100_BEAD);
     cfg.integrator.method = method.into();

@@ -129,7 +129,7 @@ fn set_overrides_apply_and_are_checked() {
         "x",
     )
     .unwrap();
-    assert_eq!(c.chain.gamma, 0.6);
+    assert_eq!(c.chain.gamma(), Some(0.6));
     let e = Config::from_toml("", &["chain.gamma".into()], "x")
         .unwrap_err()
         .to_string();
@@ -188,11 +188,11 @@ fn paper_chain_file_is_the_default() {
     assert_eq!(
         (
             d.chain.beads,
-            d.chain.gamma,
+            d.chain.gamma(),
             d.integrator.dt,
             d.stop.peak_passed_bead
         ),
-        (400, 0.5, 1e-8, Some(200))
+        (400, Some(0.5), 1e-8, Some(200))
     );
     assert_eq!(d.integrator.method, "velocity-verlet");
 }

@@ -65,7 +65,7 @@ fn two_body_collision_matches_exact_solution() {
 
 fn paper(gamma: f64, dt: f64, striker: f64) -> Config {
     let mut c = Config::default();
-    c.chain.gamma = gamma;
+    c.chain.kind = granchain::config::ChainKind::Alternating { gamma };
     c.integrator.dt = dt;
     c.initial.striker_velocity = striker;
     c

@@ -1,0 +1,459 @@
+//! The declaration of every config key, once: section, name, the chain kinds that use it, its
+//! default, unit, what it accepts, how it is checked, and how it is read and written. The
+//! loader, `Config::set`, the unknown-key suggestions, the help appended to type errors, the
+//! validation and the TOML/JSON output all read this table.
+
+use super::chain::ChainKind;
+use super::Config;
+use crate::error::InvalidValue;
+use serde::de::DeserializeOwned;
+use serde::Serialize;
+
+/// The sections of a config, in the order messages list them and files are written.
+pub const SECTIONS: &[&str] = &["chain", "initial", "integrator", "stop", "observe"];
+
+/// A key's default, as it would be written in TOML.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum DefaultValue {
+    /// No value: the key is optional (its meaning when absent is in the key's doc).
+    None,
+    /// A number.
+    Float(f64),
+    /// An integer.
+    Integer(i64),
+    /// `true` or `false`.
+    Bool(bool),
+    /// A string (a name).
+    Str(&'static str),
+    /// An empty list.
+    EmptyList,
+}
+
+impl DefaultValue {
+    fn value(self) -> Option<toml::Value> {
+        match self {
+            DefaultValue::None => None,
+            DefaultValue::Float(x) => Some(toml::Value::Float(x)),
+            DefaultValue::Integer(i) => Some(toml::Value::Integer(i)),
+            DefaultValue::Bool(b) => Some(toml::Value::Boolean(b)),
+            DefaultValue::Str(s) => Some(toml::Value::String(s.into())),
+            DefaultValue::EmptyList => Some(toml::Value::Array(vec![])),
+        }
+    }
+}
+
+/// How `resolve` checks a key's value (each element of a list). The parenthesised note of a
+/// message is the check's text.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Check {
+    /// Finite and > 0, shown as a number is written (`1e-8`).
+    Positive(&'static str),
+    /// Finite and > 0, shown plainly (`-0.9`).
+    PositivePlain(&'static str),
+    /// Strictly between the bounds (NaN refused); an empty note adds nothing.
+    Open(f64, f64, &'static str),
+    /// Finite and >= 0.
+    NonNegative(&'static str),
+    /// An integer >= the bound.
+    AtLeast(i64, &'static str),
+    /// A bead number, 1..=N.
+    Bead,
+    /// A contact number, 1..=N-1 (contact j joins beads j and j+1).
+    Contact,
+    /// Checked with other keys by `resolve` or by the chain builder.
+    Elsewhere,
+}
+
+/// One config key.
+pub struct Key {
+    /// `[section]` of the key.
+    pub section: &'static str,
+    /// Name within the section.
+    pub name: &'static str,
+    /// The chain kinds that use the key (empty: every config uses it).
+    pub kinds: &'static [&'static str],
+    /// What the key means.
+    pub doc: &'static str,
+    /// Unit (empty when dimensionless or not a quantity).
+    pub unit: &'static str,
+    /// Its default value.
+    pub default: DefaultValue,
+    /// What it accepts, with units: the help appended to type errors.
+    pub allowed: &'static str,
+    /// How `resolve` checks it.
+    pub check: Check,
+    pub(crate) set: fn(&mut Config, toml::Value) -> Result<(), SetError>,
+    pub(crate) get: fn(&Config) -> Got,
+}
+
+impl Key {
+    /// `section.name`.
+    pub fn dotted(&self) -> String {
+        format!("{}.{}", self.section, self.name)
+    }
+}
+
+impl std::fmt::Debug for Key {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Key({}.{})", self.section, self.name)
+    }
+}
+
+/// Why a value could not be stored.
+pub(crate) enum SetError {
+    /// Wrong type (the deserialiser's words, e.g. "invalid type: string ..., expected usize").
+    Type(String),
+    /// Right type, refused outright (an unknown chain kind).
+    Invalid(InvalidValue),
+}
+
+/// A key's current value, for output and checks.
+pub(crate) enum Got {
+    /// The key does not apply (the chain kind does not use it): not written.
+    Absent,
+    /// An optional key without a value (omitted in TOML, `null` in JSON).
+    Null,
+    /// A value.
+    Value(toml::Value),
+}
+
+fn put<T: DeserializeOwned>(slot: &mut T, v: toml::Value) -> Result<(), SetError> {
+    *slot = v
+        .try_into()
+        .map_err(|e: toml::de::Error| SetError::Type(e.message().into()))?;
+    Ok(())
+}
+
+fn got<T: Serialize>(x: &T) -> Got {
+    match toml::Value::try_from(x) {
+        Ok(v) => Got::Value(v),
+        Err(_) => Got::Null,
+    }
+}
+
+fn set_kind(c: &mut Config, v: toml::Value) -> Result<(), SetError> {
+    let mut name = String::new();
+    put(&mut name, v)?;
+    if name == c.chain.kind.name() {
+        return Ok(());
+    }
+    match ChainKind::named(&name) {
+        Some(k) => {
+            c.chain.kind = k;
+            Ok(())
+        }
+        None => {
+            let hint = crate::suggest::closest(&name, super::CHAIN_KINDS)
+                .map(|s| format!("did you mean `{s}`? "))
+                .unwrap_or_default();
+            Err(SetError::Invalid(InvalidValue::new(
+                "chain.kind",
+                format!("\"{name}\""),
+                format!(
+                    "unknown chain kind; {hint}valid: {}",
+                    super::CHAIN_KINDS.join(", ")
+                ),
+            )))
+        }
+    }
+}
+
+/// A key every config has: `$field` is the path from the config, e.g. `chain.beads`.
+macro_rules! key {
+    ($sec:literal, $name:literal, $field:ident . $sub:ident, doc: $doc:literal, unit: $unit:literal,
+     default: $def:expr, allowed: $allowed:literal, check: $check:expr) => {
+        Key {
+            section: $sec,
+            name: $name,
+            kinds: &[],
+            doc: $doc,
+            unit: $unit,
+            default: $def,
+            allowed: $allowed,
+            check: $check,
+            set: |c, v| put(&mut c.$field.$sub, v),
+            get: |c| got(&c.$field.$sub),
+        }
+    };
+}
+
+/// A `[chain]` key that only the kinds matching `$pat` use; `$f` is the variant's field.
+macro_rules! kind_key {
+    ($name:literal, [$($kind:literal),+], $pat:pat => $f:ident, doc: $doc:literal, unit: $unit:literal,
+     default: $def:expr, allowed: $allowed:literal, check: $check:expr) => {
+        Key {
+            section: "chain",
+            name: $name,
+            kinds: &[$($kind),+],
+            doc: $doc,
+            unit: $unit,
+            default: $def,
+            allowed: $allowed,
+            check: $check,
+            set: |c, v| match &mut c.chain.kind {
+                $pat => put($f, v),
+                _ => Ok(()),
+            },
+            get: |c| match &c.chain.kind {
+                $pat => got($f),
+                _ => Got::Absent,
+            },
+        }
+    };
+}
+
+use ChainKind::{Alternating, Explicit, Tapered, TwoSegment};
+use Check::*;
+
+/// Every key a config may have, by section, in the order messages list them and files are
+/// written. Defaults are the chain of Huang et al. (2014), Acta Phys. Sin. 63, 154502.
+pub static KEYS: &[Key] = &[
+    Key {
+        section: "chain",
+        name: "kind",
+        kinds: &[],
+        doc: "the shape of the chain; decides which other [chain] keys apply",
+        unit: "",
+        default: DefaultValue::Str("alternating"),
+        allowed: "a string: uniform, alternating, two-segment, tapered or explicit",
+        check: Elsewhere,
+        set: set_kind,
+        get: |c| Got::Value(toml::Value::String(c.chain.kind.name().into())),
+    },
+    key!("chain", "beads", chain.beads, doc: "number of beads N (>= 2); an explicit chain's lists give it",
+        unit: "", default: DefaultValue::Integer(400), allowed: "an integer >= 2 (number of beads)", check: Elsewhere),
+    kind_key!("gamma", ["alternating", "two-segment"], Alternating { gamma } | TwoSegment { gamma, .. } => gamma,
+        doc: "mass ratio m_light/m_heavy: even beads of an alternating chain, the light segment of a two-segment one; light beads have density gamma * density",
+        unit: "", default: DefaultValue::Float(0.5), allowed: "a number > 0 (mass ratio m_light/m_heavy)",
+        check: Positive("mass ratio m_light/m_heavy")),
+    key!("chain", "radius", chain.radius, doc: "bead radius R (bead 1 of a tapered chain)",
+        unit: "m", default: DefaultValue::Float(0.025), allowed: "a number > 0 (m)", check: Positive("m")),
+    key!("chain", "density", chain.density, doc: "density of the heavy beads",
+        unit: "kg/m^3", default: DefaultValue::Float(7900.0), allowed: "a number > 0 (kg/m^3)", check: Positive("kg/m^3")),
+    key!("chain", "youngs_modulus", chain.youngs_modulus, doc: "Young's modulus E",
+        unit: "Pa", default: DefaultValue::Float(193e9), allowed: "a number > 0 (Pa)", check: Positive("Pa")),
+    key!("chain", "poisson_ratio", chain.poisson_ratio, doc: "Poisson ratio nu",
+        unit: "", default: DefaultValue::Float(0.3), allowed: "a number in (-1, 0.5)", check: Open(-1.0, 0.5, "")),
+    key!("chain", "contact_exponent", chain.contact_exponent, doc: "exponent n of the contact law F = k delta^n (1.5 is Hertz)",
+        unit: "", default: DefaultValue::Float(1.5), allowed: "a number >= 1 (3/2 is Hertz)", check: Elsewhere),
+    key!("chain", "precompression", chain.precompression,
+        doc: "static precompression force F0; initial overlaps are at static equilibrium, held by the walls or by constant forces on the end beads",
+        unit: "N", default: DefaultValue::Float(0.0), allowed: "a number >= 0 (static force, N)", check: Elsewhere),
+    key!("chain", "left_wall", chain.left_wall, doc: "rigid wall left of bead 1 (Hertz contact with a flat of the same material)",
+        unit: "", default: DefaultValue::Bool(false), allowed: "true or false", check: Elsewhere),
+    key!("chain", "right_wall", chain.right_wall, doc: "rigid wall right of bead N",
+        unit: "", default: DefaultValue::Bool(false), allowed: "true or false", check: Elsewhere),
+    kind_key!("first_segment", ["two-segment"], TwoSegment { first_segment, .. } => first_segment,
+        doc: "which segment comes first, light or heavy",
+        unit: "", default: DefaultValue::Str("light"), allowed: "\"light\" or \"heavy\"", check: Elsewhere),
+    kind_key!("interface", ["two-segment"], TwoSegment { interface, .. } => interface,
+        doc: "number of beads in the first segment (1..N-1; default N/2)",
+        unit: "", default: DefaultValue::None, allowed: "an integer in 1..N-1 (beads in the first segment)", check: Elsewhere),
+    kind_key!("taper_ratio", ["tapered"], Tapered { taper_ratio } => taper_ratio,
+        doc: "radius ratio q of bead i+1 to bead i (required)",
+        unit: "", default: DefaultValue::None, allowed: "a number > 0 (radius of bead i+1 / bead i)",
+        check: PositivePlain("radius of bead i+1 / bead i")),
+    kind_key!("masses", ["explicit"], Explicit { masses, .. } => masses,
+        doc: "mass of every bead (default: from density and the radius)",
+        unit: "kg", default: DefaultValue::None, allowed: "a list of numbers > 0, one per bead (kg)", check: Elsewhere),
+    kind_key!("radii", ["explicit"], Explicit { radii, .. } => radii,
+        doc: "radius of every bead (default: radius)",
+        unit: "m", default: DefaultValue::None, allowed: "a list of numbers > 0, one per bead (m)", check: Elsewhere),
+    kind_key!("youngs_moduli", ["explicit"], Explicit { youngs_moduli, .. } => youngs_moduli,
+        doc: "Young's modulus of every bead (default: youngs_modulus)",
+        unit: "Pa", default: DefaultValue::None, allowed: "a list of numbers > 0, one per bead (Pa)", check: Elsewhere),
+    kind_key!("poisson_ratios", ["explicit"], Explicit { poisson_ratios, .. } => poisson_ratios,
+        doc: "Poisson ratio of every bead (default: poisson_ratio)",
+        unit: "", default: DefaultValue::None, allowed: "a list of numbers in (-1, 0.5), one per bead", check: Elsewhere),
+    key!("initial", "striker_velocity", initial.striker_velocity, doc: "velocity of bead 1, all others at rest",
+        unit: "m/s", default: DefaultValue::Float(1.0), allowed: "a non-zero number (m/s)", check: Elsewhere),
+    key!("initial", "velocities", initial.velocities, doc: "velocity of every bead (overrides striker_velocity)",
+        unit: "m/s", default: DefaultValue::None, allowed: "a list of numbers, one per bead (m/s)", check: Elsewhere),
+    key!("integrator", "method", integrator.method, doc: "method name (see `granchain methods`)",
+        unit: "", default: DefaultValue::Str("velocity-verlet"), allowed: "a method name (see `granchain methods`)", check: Elsewhere),
+    key!("integrator", "dt", integrator.dt, doc: "time step (fixed-step methods; an adaptive method's first step)",
+        unit: "s", default: DefaultValue::Float(1e-8), allowed: "a number > 0 (s)", check: Positive("s")),
+    key!("integrator", "rtol", integrator.rtol, doc: "relative tolerance (adaptive methods)",
+        unit: "", default: DefaultValue::Float(1e-8), allowed: "a number in (0, 1)", check: Open(0.0, 1.0, "")),
+    key!("integrator", "atol", integrator.atol,
+        doc: "absolute tolerance on displacements (adaptive methods; default: rtol times the two-body maximum overlap of the striker's collision)",
+        unit: "m", default: DefaultValue::None, allowed: "a number > 0 (m)", check: Positive("m")),
+    key!("stop", "end_time", stop.end_time, doc: "end time; with peak_passed_bead, the time by which the peak must have arrived",
+        unit: "s", default: DefaultValue::None, allowed: "a number > 0 (s)", check: Positive("s")),
+    key!("stop", "peak_passed_bead", stop.peak_passed_bead,
+        doc: "stop once the leading peak has passed this bead (200 when [stop] is absent; none when [stop] is given without it)",
+        unit: "", default: DefaultValue::Integer(200), allowed: "an integer in 1..N (bead)", check: Bead),
+    key!("observe", "peak_threshold", observe.peak_threshold, doc: "peak threshold as a fraction of the largest initial speed",
+        unit: "", default: DefaultValue::Float(1e-3), allowed: "a number in (0, 1) (fraction of the largest initial speed)",
+        check: Open(0.0, 1.0, "fraction of the largest initial speed")),
+    key!("observe", "snapshot_beads", observe.snapshot_beads, doc: "snapshot the chain when the leading peak reaches these beads (1-based)",
+        unit: "", default: DefaultValue::EmptyList, allowed: "a list of integers in 1..N (beads)", check: Bead),
+    key!("observe", "snapshot_times", observe.snapshot_times, doc: "snapshot the chain at these times",
+        unit: "s", default: DefaultValue::EmptyList, allowed: "a list of numbers >= 0 (s)", check: NonNegative("s")),
+    key!("observe", "series_beads", observe.series_beads, doc: "record the velocity of these beads (1-based) every series_interval",
+        unit: "", default: DefaultValue::EmptyList, allowed: "a list of integers in 1..N (beads)", check: Bead),
+    key!("observe", "series_interval", observe.series_interval, doc: "sampling interval of the series (required with series_beads)",
+        unit: "s", default: DefaultValue::None, allowed: "a number > 0 (s)", check: Positive("s")),
+    key!("observe", "contacts", observe.contacts, doc: "follow these contacts (1-based; contact j is between beads j and j+1)",
+        unit: "", default: DefaultValue::EmptyList, allowed: "a list of integers in 1..N-1 (contact j joins beads j, j+1)", check: Contact),
+    key!("observe", "invariants_every", observe.invariants_every,
+        doc: "sample energy and momentum every this many steps (default 16 for fixed-step methods, 1 for adaptive ones)",
+        unit: "steps", default: DefaultValue::None, allowed: "an integer >= 1 (steps)", check: AtLeast(1, "steps")),
+    key!("observe", "overlap_limit", observe.overlap_limit, doc: "stop when an overlap exceeds this fraction of the bead radius",
+        unit: "", default: DefaultValue::Float(0.1), allowed: "a number > 0 (fraction of the radius)", check: Positive("fraction of the radius")),
+    key!("observe", "energy_error_limit", observe.energy_error_limit, doc: "stop when the relative energy error exceeds this",
+        unit: "", default: DefaultValue::Float(1e-2), allowed: "a number > 0 (relative)", check: Positive("relative")),
+];
+
+/// The declaration of `section.name`.
+pub fn find(section: &str, name: &str) -> Option<&'static Key> {
+    KEYS.iter().find(|k| k.section == section && k.name == name)
+}
+
+/// The names of the keys of `section`, in declaration order.
+pub fn names(section: &str) -> Vec<&'static str> {
+    KEYS.iter()
+        .filter(|k| k.section == section)
+        .map(|k| k.name)
+        .collect()
+}
+
+/// What each key accepts, with units: appended to type errors (a string where a number
+/// belongs, a negative bead count), whose parser message says only the Rust type.
+pub fn key_help(section: &str, key: &str) -> &'static str {
+    find(section, key).map_or("see validation/paper-chain.toml", |k| k.allowed)
+}
+
+/// Set every key that has a default (the chain kind first, so its keys apply).
+pub(crate) fn apply_defaults(c: &mut Config) {
+    for k in KEYS {
+        if let Some(v) = k.default.value() {
+            if c.chain.kind.uses(k) {
+                let _ = (k.set)(c, v);
+            }
+        }
+    }
+}
+
+/// Set the keys of the config's chain kind to their defaults.
+pub(crate) fn apply_kind_defaults(c: &mut Config) {
+    for k in KEYS.iter().filter(|k| !k.kinds.is_empty()) {
+        if let Some(v) = k.default.value() {
+            if c.chain.kind.uses(k) {
+                let _ = (k.set)(c, v);
+            }
+        }
+    }
+}
+
+/// Store `value` under `key`: the one typed setter, shared by files, `--set` and sweep axes.
+/// A `[chain]` key that the config's chain kind does not use is refused, naming the kind.
+pub(crate) fn store(c: &mut Config, key: &Key, value: toml::Value) -> Result<(), SetError> {
+    if !c.chain.kind.uses(key) {
+        return Err(SetError::Invalid(not_used(&c.chain.kind, key, &value)));
+    }
+    (key.set)(c, value)
+}
+
+/// "not used by kind": the per-bead lists keep their own wording.
+fn not_used(kind: &ChainKind, key: &Key, value: &toml::Value) -> InvalidValue {
+    let name = kind.name();
+    if key.kinds == ["explicit"] {
+        return InvalidValue::new(
+            key.dotted(),
+            "(list)",
+            format!("per-bead lists need chain.kind = \"explicit\" (kind is \"{name}\")"),
+        );
+    }
+    let uses: Vec<&str> = KEYS
+        .iter()
+        .filter(|k| k.section == "chain" && kind.uses(k))
+        .map(|k| k.name)
+        .collect();
+    InvalidValue::new(
+        key.dotted(),
+        value,
+        format!(
+            "not used by kind = \"{name}\" (only by {}); kind = \"{name}\" uses {}",
+            key.kinds.join(", "),
+            uses.join(", ")
+        ),
+    )
+}
+
+/// Check every key of `section` against its declared [`Check`]; `n` is the number of beads.
+pub(crate) fn check_section(c: &Config, section: &str, n: usize, e: &mut Vec<InvalidValue>) {
+    for k in KEYS.iter().filter(|k| k.section == section) {
+        let Got::Value(v) = (k.get)(c) else { continue };
+        let items = match v {
+            toml::Value::Array(a) => a,
+            v => vec![v],
+        };
+        for v in items {
+            if let Some(bad) = check_one(k, &v, n) {
+                e.push(bad);
+            }
+        }
+    }
+}
+
+fn check_one(k: &Key, v: &toml::Value, n: usize) -> Option<InvalidValue> {
+    let key = k.dotted();
+    let note = |s: &str| {
+        if s.is_empty() {
+            String::new()
+        } else {
+            format!(" ({s})")
+        }
+    };
+    match k.check {
+        Positive(s) | PositivePlain(s) => {
+            let x = v.as_float()?;
+            if x.is_finite() && x > 0.0 {
+                return None;
+            }
+            let shown = match k.check {
+                Positive(_) => crate::error::num(x),
+                _ => x.to_string(),
+            };
+            Some(InvalidValue::new(
+                key,
+                shown,
+                format!("must be finite and > 0{}", note(s)),
+            ))
+        }
+        Open(lo, hi, s) => {
+            let x = v.as_float()?;
+            (!(x > lo && x < hi))
+                .then(|| InvalidValue::new(key, x, format!("must lie in ({lo}, {hi}){}", note(s))))
+        }
+        NonNegative(s) => {
+            let x = v.as_float()?;
+            (!(x.is_finite() && x >= 0.0))
+                .then(|| InvalidValue::new(key, x, format!("must be finite and >= 0{}", note(s))))
+        }
+        AtLeast(min, s) => {
+            let i = v.as_integer()?;
+            (i < min).then(|| InvalidValue::new(key, i, format!("must be >= {min}{}", note(s))))
+        }
+        Bead => {
+            let b = v.as_integer()?;
+            (!(1..=n as i64).contains(&b))
+                .then(|| InvalidValue::new(key, b, format!("beads are numbered 1..={n}")))
+        }
+        Contact => {
+            let j = v.as_integer()?;
+            (!(1..n as i64).contains(&j)).then(|| {
+                InvalidValue::new(
+                    key,
+                    j,
+                    format!(
+                        "contact j joins beads j and j+1: must be in 1..={}",
+                        n.saturating_sub(1)
+                    ),
+                )
+            })
+        }
+        Elsewhere => None,
+    }
+}
