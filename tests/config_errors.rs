@@ -61,6 +61,11 @@ const CASES: &[(&str, &str, &str)] = &[
     ("infinite velocity", "[chain]\nbeads = 2\n[initial]\nvelocities = [inf, 0.0]\n[stop]\npeak_passed_bead = 2\n", "initial.velocities[1] = inf: must be finite (m/s)"),
     ("infinite end time", "[stop]\nend_time = inf\n", "stop.end_time = inf: must be finite and > 0 (s)"),
     ("unknown key with no close match", "[integrator]\nsolver = \"bdf\"\n", "integrator.solver = \"bdf\": unknown key; valid keys of [integrator]: method, dt, rtol, atol"),
+    // Chain kinds: a key the kind does not use is refused, naming the kind and what it uses.
+    ("gamma on a uniform chain", "[chain]\nkind = \"uniform\"\ngamma = 0.6\n", "chain.gamma = 0.6: not used by kind = \"uniform\" (only by alternating, two-segment); kind = \"uniform\" uses kind, beads, radius, density, youngs_modulus, poisson_ratio, contact_exponent, precompression, left_wall, right_wall"),
+    ("taper ratio on the paper chain", "[chain]\ntaper_ratio = 0.9\n", "chain.taper_ratio = 0.9: not used by kind = \"alternating\" (only by tapered); kind = \"alternating\" uses kind, beads, gamma, radius, density, youngs_modulus, poisson_ratio, contact_exponent, precompression, left_wall, right_wall"),
+    ("segment order on a tapered chain", "[chain]\nkind = \"tapered\"\ntaper_ratio = 0.9\nfirst_segment = \"heavy\"\n", "chain.first_segment = \"heavy\": not used by kind = \"tapered\" (only by two-segment); kind = \"tapered\" uses kind, beads, radius, density, youngs_modulus, poisson_ratio, contact_exponent, precompression, left_wall, right_wall, taper_ratio"),
+    ("wrong type for the kind", "[chain]\nkind = 3\n", "chain.kind = 3: invalid type: integer `3`, expected a string (line 2, column 8); allowed: a string: uniform, alternating, two-segment, tapered or explicit"),
 ];
 
 fn message(text: &str) -> String {
@@ -195,4 +200,71 @@ fn paper_chain_file_is_the_default() {
         (400, Some(0.5), 1e-8, Some(200))
     );
     assert_eq!(d.integrator.method, "velocity-verlet");
+}
+
+/// `Config::set` is the `--set` path: the same values, refusals and messages, and a key the
+/// chain kind does not use is refused whether the kind comes from the file or from `--set`.
+#[test]
+fn set_is_the_override_path() {
+    let mut c = Config::default();
+    c.set("chain.gamma", "0.6").unwrap();
+    c.set("integrator.method", "rk4").unwrap();
+    let o = Config::from_toml(
+        "",
+        &["chain.gamma=0.6".into(), "integrator.method=rk4".into()],
+        "x",
+    )
+    .unwrap();
+    assert_eq!(c, o);
+    let e = Config::default()
+        .set("chain.beads", "-3")
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        e,
+        "chain.beads = -3: invalid value: integer `-3`, expected usize (from --set); allowed: an integer >= 2 (number of beads)"
+    );
+    let e = Config::default()
+        .set("chain.gamm", "0.6")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("chain.gamm = 0.6: unknown key; did you mean `chain.gamma`?"),
+        "{e}"
+    );
+    // The kind from --set judges the file's keys, and the kind from the file judges --set's.
+    let e = Config::from_toml(
+        "[chain]\ngamma = 0.6\n",
+        &["chain.kind=uniform".into()],
+        "x",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.starts_with("x: chain.gamma = 0.6: not used by kind = \"uniform\""),
+        "{e}"
+    );
+    let e = Config::from_toml(
+        "[chain]\nkind = \"uniform\"\n",
+        &["chain.gamma=0.6".into()],
+        "x",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.starts_with("x: chain.gamma = 0.6: not used by kind = \"uniform\""),
+        "{e}"
+    );
+    // Switching kind by --set keeps the file's keys of the new kind.
+    let c = Config::from_toml(
+        "[chain]\ngamma = 0.3\n",
+        &["chain.kind=two-segment".into()],
+        "x",
+    )
+    .unwrap();
+    assert_eq!(c.chain.gamma(), Some(0.3));
+    let mut t = Config::default();
+    t.set_value("chain.kind", "tapered").unwrap();
+    t.set_value("chain.taper_ratio", 0.9).unwrap();
+    assert!(t.resolve().is_ok());
 }

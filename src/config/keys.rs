@@ -457,3 +457,142 @@ fn check_one(k: &Key, v: &toml::Value, n: usize) -> Option<InvalidValue> {
         Elsewhere => None,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::chain::Segment;
+
+    /// A value of the right type for `k`.
+    fn sample(k: &Key) -> &'static str {
+        match (k.section, k.name) {
+            ("chain", "kind") => "\"uniform\"",
+            ("integrator", "method") => "\"rk4\"",
+            ("chain", "first_segment") => "\"heavy\"",
+            ("chain", "left_wall" | "right_wall") => "true",
+            ("chain", "beads" | "interface")
+            | ("stop", "peak_passed_bead")
+            | ("observe", "invariants_every") => "3",
+            ("chain", "masses" | "radii" | "youngs_moduli" | "poisson_ratios")
+            | ("initial", "velocities")
+            | ("observe", "snapshot_times") => "[1.0, 2.0]",
+            ("observe", "snapshot_beads" | "series_beads" | "contacts") => "[1, 2]",
+            _ => "0.25",
+        }
+    }
+
+    /// Every declared key is read from a file (under a kind that uses it), stored, written
+    /// back by `to_toml` and read again to the same config; `Config::set` stores the same.
+    #[test]
+    fn every_key_is_read_written_and_set() {
+        for k in KEYS {
+            let kind = k.kinds.first().copied().unwrap_or("alternating");
+            let text = if (k.section, k.name) == ("chain", "kind") {
+                format!("[chain]\nkind = {}\n", sample(k))
+            } else if k.section == "chain" {
+                format!("[chain]\nkind = \"{kind}\"\n{} = {}\n", k.name, sample(k))
+            } else {
+                format!(
+                    "[chain]\nkind = \"{kind}\"\n[{}]\n{} = {}\n",
+                    k.section,
+                    k.name,
+                    sample(k)
+                )
+            };
+            let c = Config::from_toml(&text, &[], "x").unwrap_or_else(|e| panic!("{text}: {e}"));
+            assert_ne!(c, Config::default(), "{text}");
+            let back = Config::from_toml(&c.to_toml(), &[], "x").unwrap();
+            assert_eq!(back, c, "{}", c.to_toml());
+            let mut d = Config::default();
+            d.set("chain.kind", &format!("\"{kind}\"")).unwrap();
+            if k.section == "stop" {
+                d.stop.peak_passed_bead = None;
+            }
+            d.set(&k.dotted(), sample(k)).unwrap();
+            assert_eq!(d, c, "{}", k.dotted());
+        }
+    }
+
+    /// The declared defaults are the paper chain (Huang et al. 2014) with the observers'
+    /// default limits.
+    #[test]
+    fn defaults_are_the_paper_chain() {
+        let c = Config::default();
+        assert_eq!(c.chain.kind, ChainKind::Alternating { gamma: 0.5 });
+        assert_eq!(
+            (
+                c.chain.beads,
+                c.chain.radius,
+                c.chain.density,
+                c.chain.youngs_modulus
+            ),
+            (400, 0.025, 7900.0, 193e9)
+        );
+        assert_eq!(
+            (c.chain.poisson_ratio, c.chain.contact_exponent),
+            (0.3, 1.5)
+        );
+        assert_eq!(
+            (c.integrator.method.as_str(), c.integrator.dt),
+            ("velocity-verlet", 1e-8)
+        );
+        assert_eq!(
+            (c.stop.end_time, c.stop.peak_passed_bead),
+            (None, Some(200))
+        );
+        let l = crate::observe::invariants::Limits::default();
+        assert_eq!(
+            (c.observe.overlap_limit, c.observe.energy_error_limit),
+            (l.overlap, l.energy_error)
+        );
+        assert_eq!(
+            ChainKind::named("two-segment"),
+            Some(ChainKind::TwoSegment {
+                gamma: 0.5,
+                first_segment: Segment::Light,
+                interface: None
+            })
+        );
+    }
+
+    /// A `[chain]` key is refused on every kind that does not use it, in a file and by `set`.
+    #[test]
+    fn kind_keys_are_refused_on_other_kinds() {
+        for k in KEYS.iter().filter(|k| !k.kinds.is_empty()) {
+            for kind in super::super::CHAIN_KINDS
+                .iter()
+                .filter(|n| !k.kinds.contains(n))
+            {
+                let text = format!("[chain]\nkind = \"{kind}\"\n{} = {}\n", k.name, sample(k));
+                let e = Config::from_toml(&text, &[], "x").unwrap_err().to_string();
+                assert!(
+                    e.contains(&format!("not used by kind = \"{kind}\""))
+                        || e.contains(&format!("(kind is \"{kind}\")")),
+                    "{e}"
+                );
+                let mut c = Config::default();
+                c.set("chain.kind", kind).unwrap();
+                let e2 = c.set(&k.dotted(), sample(k)).unwrap_err();
+                assert_eq!(format!("x: {e2}"), e);
+            }
+        }
+    }
+
+    /// `summary.json` keeps today's field names: optional keys are `null`, unused kind keys
+    /// are left out.
+    #[test]
+    fn json_names_every_key_of_the_kind() {
+        let v = serde_json::to_value(Config::default()).unwrap();
+        for k in KEYS {
+            let present = v[k.section].get(k.name).is_some();
+            assert_eq!(
+                present,
+                Config::default().chain.kind.uses(k),
+                "{}",
+                k.dotted()
+            );
+        }
+        assert!(v["integrator"]["atol"].is_null());
+        assert_eq!(v["chain"]["gamma"], 0.5);
+    }
+}
