@@ -34,7 +34,7 @@ const CASES: &[(&str, &str, &str)] = &[
     ("velocity list of the wrong length", "[initial]\nvelocities = [1.0, 0.0]\n", "initial.velocities = 2 values: one per bead (400), m/s"),
     ("unknown key", "[chain]\ngama = 0.5\n", "chain.gama = 0.5: unknown key; did you mean `chain.gamma`? valid keys of [chain]: "),
     ("unknown section", "[chian]\ngamma = 0.5\n", "[chian] = (section): unknown section; did you mean [chain]? valid: chain, initial, integrator, stop, observe"),
-    // Appended by the robustness pass (issue 8): value types, sizes and the remaining keys.
+    // Value types, sizes and the remaining keys.
     ("string where an integer belongs", "[chain]\nbeads = \"many\"\n", "chain.beads = \"many\": invalid type: string \"many\", expected usize (line 2, column 9); allowed: an integer >= 2 (number of beads)"),
     ("integer where a boolean belongs", "[chain]\nright_wall = 3\n", "chain.right_wall = 3: invalid type: integer `3`, expected a boolean (line 2, column 14); allowed: true or false"),
     ("unknown segment name", "[chain]\nkind = \"two-segment\"\nfirst_segment = \"middle\"\n", "chain.first_segment = \"middle\": unknown variant `middle`, expected `light` or `heavy` (line 3, column 17); allowed: \"light\" or \"heavy\""),
