@@ -388,7 +388,7 @@ fn million_beads_memory_is_linear() {
         hwm[1] / 1e6
     );
     assert!(
-        per_bead > 0.0 && per_bead < granchain::cli::BYTES_PER_BEAD,
+        per_bead > 0.0 && per_bead < granchain::preflight::BYTES_PER_BEAD,
         "{per_bead} B per bead"
     );
 }

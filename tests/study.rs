@@ -7,11 +7,12 @@
 
 use granchain::config::Config;
 use granchain::integrators::{find, METHODS};
-use granchain::study::advise::advise;
+use granchain::progress::Silent;
+use granchain::study::advise::{advise, AdviseOptions};
+use granchain::study::grid::{self, GridOptions};
 use granchain::study::observables::{error, Observable};
 use granchain::study::problem::{measure, Problem, Setting};
 use granchain::study::reference::{self, RefOptions, Reference};
-use granchain::study::sweep::{self, SweepOptions};
 use granchain::study::{problem_from, write};
 
 fn small() -> granchain::config::Resolved {
@@ -67,16 +68,15 @@ fn advice_meets_its_tolerance() {
     let rf = converged(&p, 1e-9);
     let methods: Vec<_> = METHODS.iter().collect();
     for tol in [1e-4, 1e-7] {
-        let a = advise(
-            &r,
+        let o = AdviseOptions {
             tol,
-            Observable::Arrival,
-            None,
-            &methods,
-            find("rk4").unwrap(),
-            2e6,
-        )
-        .unwrap();
+            observable: Observable::Arrival,
+            budget: None,
+            methods: methods.clone(),
+            reference: find("rk4").unwrap(),
+            pilot_max_evals: 2e6,
+        };
+        let a = advise(&r, &o, &Silent).unwrap();
         assert!(a.feasible, "{}", a.message);
         assert!(rf.uncertainty_of(Observable::Arrival) <= tol / 100.0);
         let s = a.setting().expect("a recommendation");
@@ -119,8 +119,8 @@ fn flag_fires_against_a_coarse_reference() {
     let rk4 = find("rk4").unwrap();
     for dt in [1e-6, 5e-7] {
         let s = Setting::new(rk4, dt);
-        let bad = sweep::row(&p, &coarse, &s, false);
-        let ok = sweep::row(&p, &good, &s, false);
+        let bad = grid::row(&p, &coarse, &s, false);
+        let ok = grid::row(&p, &good, &s, false);
         println!(
             "rk4 dt {dt:e}: vs coarse {:.2e} (flag {}), vs converged {:.2e} (flag {})",
             bad.error(Observable::Arrival),
@@ -148,13 +148,13 @@ fn csv_schema() {
     let r = small();
     let p = full_problem(&r);
     let rf = reference::converge(&p, &ref_options("rk4", 1e-9, 4)).unwrap();
-    let mut o = SweepOptions::new(vec![
+    let mut o = GridOptions::new(vec![
         find("velocity-verlet").unwrap(),
         find("tsit45").unwrap(),
     ]);
     o.max_points = 3;
     o.baseline = Some(Setting::new(find("velocity-verlet").unwrap(), 1e-8));
-    let rows = sweep::sweep(&p, &rf, &o);
+    let rows = grid::run(&p, &rf, &o, &Silent);
     assert_eq!(rows.len(), 7);
     let text = write::csv(&rows);
     let mut rd = csv::Reader::from_reader(text.as_bytes());

@@ -9,26 +9,28 @@ use granchain::error::RunError;
 use granchain::integrators::{
     Counters, Integrator, MethodEntry, MethodInfo, Settings, StepClock, METHODS,
 };
+use granchain::progress::Silent;
 use granchain::state::State;
 use granchain::validation::report::{Row, Verdict};
-use granchain::validation::{run_suite, Options, SuiteReport, ValidateArgs};
+use granchain::validation::{Options, SuiteReport, ValidationError};
 use std::path::{Path, PathBuf};
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
-fn args(cases: &Path, references: &Path, reports: &Path) -> ValidateArgs {
-    ValidateArgs {
-        method: None,
-        case: None,
-        quick: false,
-        bless: false,
+fn args(cases: &Path, references: &Path, reports: &Path) -> Options {
+    Options {
         cases: cases.to_path_buf(),
         references: references.to_path_buf(),
         reports: reports.to_path_buf(),
+        ..Options::default()
     }
 }
 
-fn repo_args(reports: &Path) -> ValidateArgs {
+fn run_suite(o: &Options) -> Result<SuiteReport, ValidationError> {
+    granchain::validation::run_suite(o, &Silent)
+}
+
+fn repo_args(reports: &Path) -> Options {
     args(
         &Path::new(ROOT).join("validation/cases"),
         &Path::new(ROOT).join("validation/reference"),
@@ -221,7 +223,7 @@ fn quick_suite_passes() {
     let tmp = tempfile::tempdir().unwrap();
     let mut a = repo_args(tmp.path());
     a.quick = true;
-    let opts = Options::new(a);
+    let opts = a;
     let r = run_suite(&opts).unwrap();
     let failed: Vec<String> = r
         .failures()
@@ -268,8 +270,8 @@ fn another_correct_method_passes_unchanged_cases() {
         |t| t.to_string(),
     );
     let opts = Options {
-        args: args(&cases, tmp.path(), tmp.path()),
         methods: vec![&TEST_RK4],
+        ..args(&cases, tmp.path(), tmp.path())
     };
     let r = run_suite(&opts).unwrap();
     let failed: Vec<String> = r
@@ -303,8 +305,8 @@ fn perturbed_kick_fails_the_right_cases() {
         },
     );
     let opts = Options {
-        args: args(&cases, tmp.path(), tmp.path()),
         methods: vec![&BAD_VERLET],
+        ..args(&cases, tmp.path(), tmp.path())
     };
     let r = run_suite(&opts).unwrap();
     assert!(!r.passed());
@@ -329,8 +331,8 @@ fn perturbed_kick_fails_the_right_cases() {
     );
     // Velocity Verlet itself passes the same copies.
     let opts = Options {
-        args: args(&cases, tmp.path(), tmp.path()),
         methods: vec![&METHODS[0]],
+        ..args(&cases, tmp.path(), tmp.path())
     };
     assert!(run_suite(&opts).unwrap().passed());
 }
@@ -353,8 +355,8 @@ fn wrong_contact_exponent_fails_the_right_cases() {
         },
     );
     let opts = Options {
-        args: args(&cases, tmp.path(), tmp.path()),
         methods: vec![&METHODS[0]],
+        ..args(&cases, tmp.path(), tmp.path())
     };
     let r = run_suite(&opts).unwrap();
     assert_eq!(
@@ -409,7 +411,7 @@ fn stored_reference_changes_only_with_bless() {
     });
     let refs = tmp.path().join("reference");
     let mut a = args(&cases, &refs, tmp.path());
-    let run = |a: &ValidateArgs| run_suite(&Options::new(a.clone())).unwrap();
+    let run = |a: &Options| run_suite(a).unwrap();
     let r = run(&a);
     assert!(
         !r.passed() && r.rows.iter().all(|x| x.verdict == Verdict::Error),

@@ -38,43 +38,28 @@ use super::fit::loglog_fit;
 use super::observables::{error, Observable};
 use super::problem::{measure, truncate, Knob, Measurement, Problem, Setting};
 use super::reference::{self, RefOptions, Reference};
-use super::{methods_from, problem_from};
-use crate::cli::{load_config, Failure, MethodArgs};
+use super::{problem_from, StudyError};
 use crate::config::Resolved;
 use crate::integrators::diffsol_adapter::CollisionScales;
 use crate::integrators::{find, MethodEntry};
+use crate::progress::Progress;
 use crate::state::State;
-use clap::Args;
-use rayon::prelude::*;
 use serde::Serialize;
-use std::path::PathBuf;
 
-#[derive(Args)]
-pub struct AdviseArgs {
-    /// Run configuration (TOML); the stop bead sets the full run.
-    pub config: PathBuf,
+/// What to advise on besides the config: the library form of `granchain advise`'s options.
+#[derive(Clone)]
+pub struct AdviseOptions {
     /// Tolerance: relative error in the observable.
-    #[arg(long)]
     pub tol: f64,
-    #[arg(long, value_enum, default_value = "arrival")]
+    /// The observable the tolerance is on.
     pub observable: Observable,
-    /// Print the recommendation as one JSON object.
-    #[arg(long)]
-    pub json: bool,
     /// Time available for the full run, CPU seconds.
-    #[arg(long, value_name = "SECONDS")]
     pub budget: Option<f64>,
-    /// Override any config key (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
-    /// Methods to consider, comma-separated [default: all].
-    #[arg(long, value_name = "A,B,...")]
-    pub methods: Option<String>,
+    /// Methods to consider.
+    pub methods: Vec<&'static MethodEntry>,
     /// Reference method of the pilots.
-    #[arg(long, default_value = "rk4")]
-    pub reference: String,
-    /// Most force evaluations of one pilot run (a method that needs more extrapolates further).
-    #[arg(long, default_value_t = 3e5)]
+    pub reference: &'static MethodEntry,
+    /// Most force evaluations of one pilot run.
     pub pilot_max_evals: f64,
 }
 
@@ -338,24 +323,27 @@ fn predict(
     pr
 }
 
-/// Advise on a resolved config.
+/// Advise on a resolved config. The two pilots' references, then every method's pilot line,
+/// run as jobs of `progress`.
 pub fn advise(
     r: &Resolved,
-    tol: f64,
-    o: Observable,
-    budget: Option<f64>,
-    methods: &[&'static MethodEntry],
-    ref_method: &'static MethodEntry,
-    pilot_max_evals: f64,
-) -> Result<Advice, String> {
+    options: &AdviseOptions,
+    progress: &dyn Progress,
+) -> Result<Advice, StudyError> {
+    let AdviseOptions {
+        tol,
+        observable: o,
+        budget,
+        reference: ref_method,
+        pilot_max_evals,
+        ..
+    } = *options;
+    let methods = &options.methods;
     if !(tol > 0.0 && tol < 1.0) {
-        return Err(format!("--tol {tol}: must lie in (0, 1)"));
+        return Err(StudyError::Tolerance { tol });
     }
     let n = r.chain.len();
-    let full_bead = r
-        .stop
-        .peak_passed_bead
-        .ok_or("advise needs stop.peak_passed_bead (the full run)")?;
+    let full_bead = r.stop.peak_passed_bead.ok_or(StudyError::NoStopBead)?;
     let ro = |tol_ref: f64| RefOptions {
         method: ref_method,
         tol: tol_ref,
@@ -368,7 +356,7 @@ pub fn advise(
     let k1 = (full_bead / 10).max(7).min(full_bead);
     let k2 = (2 * k1 + 1).min(full_bead);
     let mut cpu = 0.0;
-    let make = |k: usize| -> Result<(Pilot, f64), String> {
+    let make = |k: usize| -> Result<(Pilot, f64), StudyError> {
         let nb = ((k + 1) * n).div_ceil(full_bead + 1) + 10;
         let mut rr = Resolved {
             chain: truncate(&r.chain, nb),
@@ -407,7 +395,17 @@ pub fn advise(
         ))
     };
     let ((p1, c1), (p2, c2)) = {
-        let (a, b) = rayon::join(|| make(k1), || make(k2));
+        let mut made = crate::jobs::run_all(
+            &[k1, k2],
+            "advise: pilot references",
+            progress,
+            |k: &usize| make(*k),
+        )
+        .into_iter();
+        let (a, b) = (
+            made.next().expect("two pilots"),
+            made.next().expect("two pilots"),
+        );
         (a?, b?)
     };
     cpu += c1 + c2;
@@ -422,10 +420,10 @@ pub fn advise(
         limits: r.observe.limits,
         h0: r.settings.dt,
     };
-    let lines: Vec<(Vec<PilotPoint>, f64)> = methods
-        .par_iter()
-        .map(|m| pilot_line(&pilots, m, o, tol, pilot_max_evals))
-        .collect();
+    let lines: Vec<(Vec<PilotPoint>, f64)> =
+        crate::jobs::run_all(methods, "advise", progress, |m| {
+            pilot_line(&pilots, m, o, tol, pilot_max_evals)
+        });
     cpu += lines.iter().map(|l| l.1).sum::<f64>();
     let mut cands: Vec<Prediction> = methods
         .iter()
@@ -572,36 +570,4 @@ pub fn report(a: &Advice) -> String {
         }
     }
     s
-}
-
-/// `granchain advise`.
-pub fn cmd_advise(a: AdviseArgs) -> Result<(), Failure> {
-    let config = load_config(&a.config, &a.set, &MethodArgs::default())?;
-    let path = a.config.display().to_string();
-    let r = config
-        .resolve()
-        .map_err(|e| Failure::input(format!("{path}: {e}")))?;
-    let methods = methods_from(&a.methods)?;
-    let rm = find(&a.reference).map_err(Failure::input)?;
-    let clock = std::time::Instant::now();
-    let adv = advise(
-        &r,
-        a.tol,
-        a.observable,
-        a.budget,
-        &methods,
-        rm,
-        a.pilot_max_evals,
-    )
-    .map_err(|e| Failure::run(format!("{path}: {e}")))?;
-    if a.json {
-        println!(
-            "{}",
-            serde_json::to_string(&adv).expect("advice serialises")
-        );
-    } else {
-        print!("{}", report(&adv));
-        println!("advise took {:.1} s wall", clock.elapsed().as_secs_f64());
-    }
-    Ok(())
 }

@@ -5,9 +5,9 @@
 //!   measured run (force evaluations, wall and thread-CPU time, the observables);
 //! - [`observables`]: arrival time, peak velocity, final state, energy, and their errors;
 //! - [`reference`]: a converged reference found automatically, with its achieved accuracy;
-//! - [`sweep`]: every registered method (`integrators::METHODS`, so methods added later are
-//!   included) over dt (fixed-step) or rtol (adaptive), in parallel; flags errors the
-//!   reference cannot resolve; observed orders;
+//! - [`grid`]: every registered method (`integrators::METHODS`, so methods added later are
+//!   included) over a grid of dt (fixed-step) or rtol (adaptive), in parallel; flags errors
+//!   the reference cannot resolve; observed orders;
 //! - [`write`]: CSV, markdown and the work-precision diagram;
 //! - [`advise`]: pilots on a shorter chain, extrapolated to the full run.
 //!
@@ -21,38 +21,107 @@
 
 pub mod advise;
 pub mod fit;
+pub mod grid;
 pub mod observables;
 pub mod problem;
 pub mod reference;
-pub mod sweep;
 pub mod write;
 
-use crate::cli::{load_config, Failure, MethodArgs};
 use crate::config::Resolved;
+use crate::error::{InvalidValue, RunError};
 use crate::integrators::{find, MethodEntry, METHODS};
+use crate::progress::Progress;
 use crate::report::markdown::Markdown;
 use crate::run::{self, Observe, Stop};
 use crate::state::State;
-use clap::Args;
+use grid::{Cost, GridOptions, Row};
 use observables::Observable;
 use problem::{measure, Knob, Problem, Setting};
 use reference::{RefOptions, Reference};
-use std::path::PathBuf;
-use sweep::{Cost, Row, SweepOptions};
+
+/// Why a study or an advice could not be made.
+#[derive(Debug, Clone, thiserror::Error, PartialEq)]
+pub enum StudyError {
+    /// A method name that is not registered.
+    #[error(transparent)]
+    UnknownMethod(#[from] InvalidValue),
+    /// A measured bead outside the chain (1-based).
+    #[error("bead {bead} is not in the chain (1..={beads})")]
+    BeadNotInChain {
+        /// The bead asked for, 1-based.
+        bead: usize,
+        /// Beads of the chain.
+        beads: usize,
+    },
+    /// Neither a stop bead nor an end time with measured beads.
+    #[error("set stop.peak_passed_bead (or stop.end_time and --beads)")]
+    NoEndTime,
+    /// The run that finds the common end time failed.
+    #[error("finding the arrival at bead {bead}: {source}")]
+    Arrival {
+        /// The bead, 1-based.
+        bead: usize,
+        /// Why the run failed.
+        source: RunError,
+    },
+    /// The run that finds the common end time saw no peak at the bead.
+    #[error("no peak at bead {bead}")]
+    NoPeak {
+        /// The bead, 1-based.
+        bead: usize,
+    },
+    /// A level of the converged reference failed.
+    #[error("reference {method} at {setting}: {source}")]
+    Reference {
+        /// The reference method.
+        method: String,
+        /// The level's setting (`dt ...` or `rtol ...`).
+        setting: String,
+        /// Why the run failed.
+        source: RunError,
+    },
+    /// An advice tolerance outside (0, 1).
+    #[error("--tol {tol}: must lie in (0, 1)")]
+    Tolerance {
+        /// The tolerance given.
+        tol: f64,
+    },
+    /// An advice needs the full run's stop bead.
+    #[error("advise needs stop.peak_passed_bead (the full run)")]
+    NoStopBead,
+    /// A result file could not be written.
+    #[error("{name}: {message}")]
+    Write {
+        /// The file (or directory) name.
+        name: String,
+        /// The I/O error.
+        message: String,
+    },
+    /// The work-precision diagram could not be drawn or written.
+    #[error("{0}")]
+    Figure(String),
+}
 
 /// Margin of the common end time over the arrival at the last measured bead.
 pub const END_MARGIN: f64 = 1.05;
 
 /// Build the study problem of a resolved config. `beads` are 1-based (default: the stop
 /// bead). The end time is found with `finder` (see the module docs).
-pub fn problem_from(r: &Resolved, beads: &[usize], finder: &Setting) -> Result<Problem, String> {
+pub fn problem_from(
+    r: &Resolved,
+    beads: &[usize],
+    finder: &Setting,
+) -> Result<Problem, StudyError> {
     let n = r.chain.len();
     let mut beads: Vec<usize> = beads.iter().map(|b| b.saturating_sub(1)).collect();
     if beads.is_empty() {
         beads.extend(r.stop.peak_passed_bead);
     }
     if let Some(b) = beads.iter().find(|&&b| b >= n) {
-        return Err(format!("bead {} is not in the chain (1..={n})", b + 1));
+        return Err(StudyError::BeadNotInChain {
+            bead: b + 1,
+            beads: n,
+        });
     }
     let mut p = Problem {
         chain: r.chain.clone(),
@@ -69,13 +138,13 @@ pub fn problem_from(r: &Resolved, beads: &[usize], finder: &Setting) -> Result<P
         }
     }
     if !p.end_time.is_finite() {
-        return Err("set stop.peak_passed_bead (or stop.end_time and --beads)".into());
+        return Err(StudyError::NoEndTime);
     }
     Ok(p)
 }
 
 /// Arrival time at bead `bead` (0-based) with `setting`, stopping as soon as it is seen.
-pub fn arrival(p: &Problem, setting: &Setting, bead: usize) -> Result<f64, String> {
+pub fn arrival(p: &Problem, setting: &Setting, bead: usize) -> Result<f64, StudyError> {
     let s = match setting.knob {
         Knob::Dt(dt) => crate::integrators::Settings {
             dt,
@@ -100,22 +169,23 @@ pub fn arrival(p: &Problem, setting: &Setting, bead: usize) -> Result<f64, Strin
         peak_passed_bead: Some(bead),
     };
     let s0 = State::at_rest_with_velocities(&p.chain, p.velocities.clone());
-    let out = run::run(&p.chain, s0, m.as_mut(), stop, &observe, None)
-        .map_err(|e| format!("finding the arrival at bead {}: {e}", bead + 1))?;
+    let out = run::run(&p.chain, s0, m.as_mut(), stop, &observe, None).map_err(|e| {
+        StudyError::Arrival {
+            bead: bead + 1,
+            source: e,
+        }
+    })?;
     out.peaks
         .first(bead)
         .map(|pk| pk.time)
-        .ok_or_else(|| format!("no peak at bead {}", bead + 1))
+        .ok_or(StudyError::NoPeak { bead: bead + 1 })
 }
 
-/// Parse a comma-separated method list (empty: every registered method).
-pub fn methods_from(list: &Option<String>) -> Result<Vec<&'static MethodEntry>, Failure> {
+/// Parse a comma-separated method list (`None`: every registered method).
+pub fn methods_from(list: Option<&str>) -> Result<Vec<&'static MethodEntry>, InvalidValue> {
     match list {
         None => Ok(METHODS.iter().collect()),
-        Some(s) => s
-            .split(',')
-            .map(|n| find(n.trim()).map_err(Failure::input))
-            .collect(),
+        Some(s) => s.split(',').map(|n| find(n.trim())).collect(),
     }
 }
 
@@ -177,11 +247,11 @@ pub fn winners(
                 .filter_map(|&m| {
                     Some(Candidate {
                         method: m,
-                        evals: sweep::cost_to_reach(rows, m, o, eps, Cost::ForceEvaluations)?,
-                        cpu: sweep::cost_to_reach(rows, m, o, eps, Cost::CpuSeconds)?,
+                        evals: grid::cost_to_reach(rows, m, o, eps, Cost::ForceEvaluations)?,
+                        cpu: grid::cost_to_reach(rows, m, o, eps, Cost::CpuSeconds)?,
                         knob: {
                             let r = rows.iter().find(|r| r.method == m)?;
-                            r.knob.with(sweep::knob_to_reach(rows, m, o, eps)?)
+                            r.knob.with(grid::knob_to_reach(rows, m, o, eps)?)
                         },
                     })
                 })
@@ -201,7 +271,7 @@ pub fn winners(
                 let mut best_cpu = f64::INFINITY;
                 let mut err = f64::NAN;
                 for _ in 0..repeat {
-                    let r = sweep::row(problem, reference, &s, false);
+                    let r = grid::row(problem, reference, &s, false);
                     err = r.error(o);
                     best_cpu = best_cpu.min(r.cpu_seconds);
                 }
@@ -219,8 +289,8 @@ pub fn winners(
             });
             let baseline_line = baseline.and_then(|b| {
                 Some((
-                    sweep::cost_to_reach(rows, b.method, o, eps, Cost::ForceEvaluations)?,
-                    sweep::cost_to_reach(rows, b.method, o, eps, Cost::CpuSeconds)?,
+                    grid::cost_to_reach(rows, b.method, o, eps, Cost::ForceEvaluations)?,
+                    grid::cost_to_reach(rows, b.method, o, eps, Cost::CpuSeconds)?,
                 ))
             });
             Winner {
@@ -240,58 +310,60 @@ pub fn winners(
         .collect()
 }
 
-#[derive(Args)]
-pub struct StudyArgs {
-    /// Run configuration (TOML); the chain, initial state, stop and the baseline setting.
-    pub config: PathBuf,
-    /// Output directory [default: out/study-<config file stem>].
-    #[arg(long, value_name = "DIR")]
-    pub out: Option<PathBuf>,
-    /// Override any config key (repeatable; VALUE is TOML).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
-    /// Methods to study, comma-separated [default: every registered method].
-    #[arg(long, value_name = "A,B,...")]
-    pub methods: Option<String>,
-    /// Beads (1-based, comma-separated) whose arrival and peak are measured [default: the stop bead].
-    #[arg(long, value_name = "I,J,...", value_delimiter = ',')]
+/// What a study does besides the config: the library form of `granchain study`'s options.
+#[derive(Clone)]
+pub struct StudyOptions {
+    /// Methods to study.
+    pub methods: Vec<&'static MethodEntry>,
+    /// Beads (1-based) whose arrival and peak are measured; empty: the stop bead.
     pub beads: Vec<usize>,
     /// The observable that ends each method's refinement and ranks the winners.
-    #[arg(long, value_enum, default_value = "arrival")]
     pub observable: Observable,
     /// Reference method (refined by dt, or by rtol if adaptive).
-    #[arg(long, value_name = "NAME", default_value = "rk4")]
-    pub reference: String,
+    pub reference: &'static MethodEntry,
     /// Requested uncertainty of the reference (relative, arrival/peak/state).
-    #[arg(long, value_name = "TOL", default_value_t = 3e-12)]
     pub ref_tol: f64,
-    /// First level of the reference: dt (s) or rtol [default: 0.004/omega_max, or 1e-9].
-    #[arg(long, value_name = "X")]
+    /// First level of the reference: dt (s) or rtol; `None`: 0.004/omega_max, or 1e-9.
     pub ref_start: Option<f64>,
     /// Most levels of the reference.
-    #[arg(long, default_value_t = 8)]
     pub ref_levels: usize,
-    /// Most force evaluations of one run (sweep and reference levels).
-    #[arg(long, value_name = "N", default_value_t = 1e7)]
+    /// Most force evaluations of one run (grid and reference levels).
     pub max_evals: f64,
-    /// Most settings per method (rtol from 1e-3 to 1e-14 by sqrt 10 is 23 settings).
-    #[arg(long, default_value_t = 24)]
+    /// Most settings per method.
     pub max_points: usize,
-    /// Largest dt of the sweep, s [default: 0.25/omega_max].
-    #[arg(long, value_name = "SECONDS")]
+    /// Largest dt of the grid, s; `None`: 0.25/omega_max.
     pub dt_start: Option<f64>,
-    /// Loosest rtol of the sweep.
-    #[arg(long, default_value_t = 1e-3)]
+    /// Loosest rtol of the grid.
     pub rtol_start: f64,
-    /// Tightest rtol of the sweep.
-    #[arg(long, default_value_t = 1e-14)]
+    /// Tightest rtol of the grid.
     pub rtol_min: f64,
     /// Accuracy targets for the winners table (relative error in the observable).
-    #[arg(long, value_delimiter = ',', default_value = "1e-4,1e-6,1e-8,1e-10")]
     pub targets: Vec<f64>,
-    /// Rerun each winner and the baseline this many times, one at a time, and keep the least CPU time.
-    #[arg(long, default_value_t = 0)]
+    /// Rerun each winner and the baseline this many times, one at a time, and keep the least
+    /// CPU time.
     pub repeat: usize,
+}
+
+impl Default for StudyOptions {
+    /// The defaults of `granchain study`: every method, reference rk4 to 3e-12.
+    fn default() -> Self {
+        StudyOptions {
+            methods: METHODS.iter().collect(),
+            beads: Vec::new(),
+            observable: Observable::Arrival,
+            reference: find("rk4").expect("rk4 is registered"),
+            ref_tol: 3e-12,
+            ref_start: None,
+            ref_levels: 8,
+            max_evals: 1e7,
+            max_points: 24,
+            dt_start: None,
+            rtol_start: 1e-3,
+            rtol_min: 1e-14,
+            targets: vec![1e-4, 1e-6, 1e-8, 1e-10],
+            repeat: 0,
+        }
+    }
 }
 
 /// Everything a study produced.
@@ -305,9 +377,18 @@ pub struct StudyResult {
 }
 
 /// Run a study of a resolved config (the library entry point of `granchain study`).
-pub fn study(r: &Resolved, a: &StudyArgs, title: &str) -> Result<StudyResult, Failure> {
+///
+/// Progress lines (end time, reference, runs done) go to `log`; the command line passes a
+/// printer to stderr. Each method's grid line is one job of `progress`.
+pub fn study(
+    r: &Resolved,
+    a: &StudyOptions,
+    title: &str,
+    progress: &dyn Progress,
+    log: &dyn Fn(&str),
+) -> Result<StudyResult, StudyError> {
     let clock = std::time::Instant::now();
-    let ref_method = find(&a.reference).map_err(Failure::input)?;
+    let ref_method = a.reference;
     let ro = RefOptions {
         method: ref_method,
         tol: a.ref_tol,
@@ -331,14 +412,14 @@ pub fn study(r: &Resolved, a: &StudyArgs, title: &str) -> Result<StudyResult, Fa
         knob: reference::start_knob(&probe, &ro),
         atol: None,
     };
-    let problem = problem_from(r, &a.beads, &finder).map_err(Failure::run)?;
-    eprintln!(
+    let problem = problem_from(r, &a.beads, &finder)?;
+    log(&format!(
         "study: end time {:.6e} s; converging the reference ({})",
         problem.end_time, ref_method.info.name
-    );
-    let reference = reference::converge(&problem, &ro).map_err(Failure::run)?;
-    eprintln!("study: reference {}", reference.describe());
-    let mut so = SweepOptions::new(methods_from(&a.methods)?);
+    ));
+    let reference = reference::converge(&problem, &ro)?;
+    log(&format!("study: reference {}", reference.describe()));
+    let mut so = GridOptions::new(a.methods.clone());
     so.primary = a.observable;
     so.max_evals = a.max_evals as u64;
     so.max_points = a.max_points;
@@ -354,8 +435,8 @@ pub fn study(r: &Resolved, a: &StudyArgs, title: &str) -> Result<StudyResult, Fa
         },
         atol: r.settings.atol,
     });
-    let rows = sweep::sweep(&problem, &reference, &so);
-    eprintln!("study: {} runs done", rows.len());
+    let rows = grid::run(&problem, &reference, &so, progress);
+    log(&format!("study: {} runs done", rows.len()));
     let baseline_cpu = rows.iter().find(|r| r.baseline && r.ok()).map(|b| {
         let s = so.baseline.unwrap();
         (0..a.repeat).fold(b.cpu_seconds, |m, _| {
@@ -390,7 +471,7 @@ fn markdown(
     reference: &Reference,
     rows: &[Row],
     w: &[Winner],
-    a: &StudyArgs,
+    a: &StudyOptions,
     baseline_cpu: Option<f64>,
 ) -> String {
     let mut md = Markdown::new();
@@ -449,8 +530,8 @@ fn markdown(
     );
     write::orders_table(
         &mut md,
-        &sweep::orders(rows, Observable::Arrival, 1e-2),
-        &sweep::orders(rows, Observable::State, 1e-2),
+        &grid::orders(rows, Observable::Arrival, 1e-2),
+        &grid::orders(rows, Observable::State, 1e-2),
     );
     md.heading(2, "All runs");
     write::table(&mut md, rows);
@@ -460,50 +541,3 @@ fn markdown(
     ));
     md.into_string()
 }
-
-/// `granchain study`.
-pub fn cmd_study(a: StudyArgs) -> Result<(), Failure> {
-    let config = load_config(&a.config, &a.set, &MethodArgs::default())?;
-    let path = a.config.display().to_string();
-    let r = config
-        .resolve()
-        .map_err(|e| Failure::input(format!("{path}: {e}")))?;
-    let stem = a
-        .config
-        .file_stem()
-        .unwrap_or_default()
-        .to_string_lossy()
-        .to_string();
-    let out = a
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("out").join(format!("study-{stem}")));
-    let res = study(&r, &a, &stem)?;
-    let fig = write::diagram(
-        "work_precision",
-        &stem,
-        &res.rows,
-        &res.reference,
-        a.observable,
-    );
-    let names = write::write_all(&out, &res.markdown, &res.rows, &res.reference, &fig)
-        .map_err(Failure::run)?;
-    for w in &res.winners {
-        match &w.best {
-            Some(c) => println!(
-                "{:.0e}: {} at {} ({:.3e} force evaluations, {:.3} CPU s); baseline/winner: {:.3} in evals, {:.3} in CPU",
-                w.target, c.method, c.knob.label(), c.evals, c.cpu, w.factor_evals, w.factor_cpu
-            ),
-            None => println!("{:.0e}: no method reaches it", w.target),
-        }
-    }
-    println!(
-        "study took {:.1} s; wrote {} to {}",
-        res.seconds,
-        names.join(", "),
-        out.display()
-    );
-    Ok(())
-}
-
-pub use advise::{cmd_advise, AdviseArgs};

@@ -123,7 +123,7 @@ pub fn start_knob(problem: &Problem, o: &RefOptions) -> Knob {
 }
 
 /// Refine `o.method` on `problem` until successive levels agree to `o.tol`.
-pub fn converge(problem: &Problem, o: &RefOptions) -> Result<Reference, String> {
+pub fn converge(problem: &Problem, o: &RefOptions) -> Result<Reference, super::StudyError> {
     let (factor, guard) = if o.method.info.adaptive {
         (0.1, 10.0)
     } else {
@@ -142,8 +142,11 @@ pub fn converge(problem: &Problem, o: &RefOptions) -> Result<Reference, String> 
             knob,
             atol: None,
         };
-        let m = measure(problem, &s)
-            .map_err(|e| format!("reference {} at {}: {e}", o.method.info.name, knob.label()))?;
+        let m = measure(problem, &s).map_err(|e| super::StudyError::Reference {
+            method: o.method.info.name.to_string(),
+            setting: knob.label(),
+            source: e,
+        })?;
         let mut change = [f64::NAN; 3];
         let mut unc = [f64::NAN; 3];
         if let Some(p) = &prev {

@@ -1,9 +1,9 @@
 //! Study outputs: `study.csv` (every run), `reference.csv` (the reference's levels),
 //! `study.md` (tables, orders, winners), `work_precision.{svg,png}` (the diagram).
 
+use super::grid::{Order, Row};
 use super::observables::Observable;
 use super::reference::Reference;
-use super::sweep::{Order, Row};
 use super::Winner;
 use crate::output::{csv_text, write_atomic};
 use crate::report::figure::{Axis, Figure, LegendAt, Marker, Panel, Series, Style, GREY, PALETTE};
@@ -438,10 +438,14 @@ pub fn write_all(
     rows: &[Row],
     reference: &Reference,
     figure: &Figure,
-) -> Result<Vec<String>, String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+) -> Result<Vec<String>, super::StudyError> {
+    let err = |name: String, e: std::io::Error| super::StudyError::Write {
+        name,
+        message: e.to_string(),
+    };
+    std::fs::create_dir_all(dir).map_err(|e| err(dir.display().to_string(), e))?;
     let w = |name: &str, text: &str| {
-        write_atomic(&dir.join(name), text.as_bytes()).map_err(|e| format!("{name}: {e}"))
+        write_atomic(&dir.join(name), text.as_bytes()).map_err(|e| err(name.to_string(), e))
     };
     w("study.csv", &csv(rows))?;
     w("reference.csv", &reference_csv(reference))?;
@@ -451,6 +455,6 @@ pub fn write_all(
         "reference.csv".into(),
         "study.md".into(),
     ];
-    names.extend(figure.write(dir)?);
+    names.extend(figure.write(dir).map_err(super::StudyError::Figure)?);
     Ok(names)
 }

@@ -7,6 +7,7 @@
 
 use super::dir;
 use super::plan::Manifest;
+use super::SweepError;
 use std::path::{Path, PathBuf};
 
 /// The collected table.
@@ -33,7 +34,7 @@ fn observable_columns(m: &Manifest) -> Vec<String> {
 }
 
 /// Read every result of the sweep in `dir`.
-pub fn gather(dir: &Path) -> Result<Collected, String> {
+pub fn gather(dir: &Path) -> Result<Collected, SweepError> {
     let m = dir::read_manifest(dir)?;
     let obs = observable_columns(&m);
     let mut text = Vec::new();
@@ -69,11 +70,9 @@ pub fn gather(dir: &Path) -> Result<Collected, String> {
         row_t.push(if r.ok { "1" } else { "0" }.into());
         row_n.push(if r.ok { 1.0 } else { 0.0 });
         for v in &r.values {
-            let x: f64 = v.parse().map_err(|_| {
-                format!(
-                    "{}: value {v} is not a number",
-                    dir::task_path(dir, t.task).display()
-                )
+            let x: f64 = v.parse().map_err(|_| SweepError::NotANumber {
+                path: dir::task_path(dir, t.task),
+                value: v.clone(),
             })?;
             row_t.push(v.clone());
             row_n.push(x);
@@ -82,13 +81,11 @@ pub fn gather(dir: &Path) -> Result<Collected, String> {
         numbers.push(row_n);
     }
     if !absent.is_empty() {
-        return Err(format!(
-            "{}: {} of {} task(s) have no result yet: {}; run the sweep again (`granchain sweep run` skips the tasks already done) or `granchain sweep submit --slurm --retry-failed`",
-            dir.display(),
-            absent.len(),
-            m.tasks.len(),
-            list(&absent)
-        ));
+        return Err(SweepError::Incomplete {
+            dir: dir.to_path_buf(),
+            missing: absent,
+            total: m.tasks.len(),
+        });
     }
     Ok(Collected {
         columns: m.columns,
@@ -117,21 +114,24 @@ pub fn list(v: &[usize]) -> String {
 }
 
 /// Write `sweep.csv` and `sweep.npy` into `dir`; returns their paths.
-pub fn collect(dir: &Path) -> Result<(Collected, Vec<PathBuf>), String> {
+pub fn collect(dir: &Path) -> Result<(Collected, Vec<PathBuf>), SweepError> {
     let c = gather(dir)?;
+    let table = |e: &dyn std::fmt::Display| SweepError::Table(e.to_string());
+    let written = |p: &Path, e: std::io::Error| SweepError::Write {
+        path: p.to_path_buf(),
+        message: e.to_string(),
+    };
     let mut w = csv::WriterBuilder::new().from_writer(Vec::new());
-    w.write_record(&c.columns).map_err(|e| e.to_string())?;
+    w.write_record(&c.columns).map_err(|e| table(&e))?;
     for r in &c.text {
-        w.write_record(r).map_err(|e| e.to_string())?;
+        w.write_record(r).map_err(|e| table(&e))?;
     }
-    let csv = w.into_inner().map_err(|e| e.to_string())?;
+    let csv = w.into_inner().map_err(|e| table(&e))?;
     let csv_path = dir.join("sweep.csv");
-    crate::output::write_atomic(&csv_path, &csv)
-        .map_err(|e| format!("{}: {e}", csv_path.display()))?;
-    let npy = npy_bytes(&c.numbers, c.columns.len()).map_err(|e| e.to_string())?;
+    crate::output::write_atomic(&csv_path, &csv).map_err(|e| written(&csv_path, e))?;
+    let npy = npy_bytes(&c.numbers, c.columns.len()).map_err(|e| table(&e))?;
     let npy_path = dir.join("sweep.npy");
-    crate::output::write_atomic(&npy_path, &npy)
-        .map_err(|e| format!("{}: {e}", npy_path.display()))?;
+    crate::output::write_atomic(&npy_path, &npy).map_err(|e| written(&npy_path, e))?;
     Ok((c, vec![csv_path, npy_path]))
 }
 

@@ -6,6 +6,7 @@
 //! - `slurm/`: job scripts, the submission record and the jobs' logs.
 
 use super::plan::{Manifest, Plan};
+use super::SweepError;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -35,19 +36,20 @@ pub fn task_path(dir: &Path, task: usize) -> PathBuf {
     dir.join("tasks").join(format!("{task:05}.json"))
 }
 
-pub fn read_manifest(dir: &Path) -> Result<Manifest, String> {
+pub fn read_manifest(dir: &Path) -> Result<Manifest, SweepError> {
     let p = manifest_path(dir);
-    let text = std::fs::read_to_string(&p).map_err(|e| {
-        format!(
-            "{}: cannot read: {e} (not a sweep directory? `granchain sweep run SPEC --out DIR` creates one)",
-            p.display()
-        )
+    let text = std::fs::read_to_string(&p).map_err(|e| SweepError::NotASweep {
+        path: p.clone(),
+        message: e.to_string(),
     })?;
-    serde_json::from_str(&text).map_err(|e| format!("{}: {e}", p.display()))
+    serde_json::from_str(&text).map_err(|e| SweepError::Manifest {
+        path: p.clone(),
+        message: e.to_string(),
+    })
 }
 
 /// Create the directory for `plan` or check that it belongs to the same sweep.
-pub fn prepare(plan: &Plan, dir: &Path) -> Result<(), String> {
+pub fn prepare(plan: &Plan, dir: &Path) -> Result<(), SweepError> {
     let m = plan.manifest();
     let mp = manifest_path(dir);
     if mp.exists() {
@@ -66,16 +68,18 @@ pub fn prepare(plan: &Plan, dir: &Path) -> Result<(), String> {
                         m.tasks.len()
                     )
                 });
-            return Err(format!(
-                "{} holds another sweep ({differ}, or other columns): choose another --out, or delete it to start over",
-                dir.display()
-            ));
+            return Err(SweepError::OtherSweep {
+                dir: dir.to_path_buf(),
+                differ,
+            });
         }
         return Ok(());
     }
     let w = |p: PathBuf, text: String| {
-        crate::output::write_atomic(&p, text.as_bytes())
-            .map_err(|e| format!("{}: {e}", p.display()))
+        crate::output::write_atomic(&p, text.as_bytes()).map_err(|e| SweepError::Write {
+            path: p.clone(),
+            message: e.to_string(),
+        })
     };
     w(dir.join("spec.toml"), plan.spec.self_contained())?;
     // The manifest last: its presence marks a prepared directory.

@@ -1,12 +1,12 @@
-//! Running tasks: in parallel on a rayon pool, each result written atomically as it completes,
-//! tasks already done skipped (so an interrupted sweep resumes where it stopped and no finished
-//! task runs twice).
+//! Running tasks: in parallel ([`crate::jobs`]), each result written atomically as it
+//! completes, tasks already done skipped (so an interrupted sweep resumes where it stopped and
+//! no finished task runs twice).
 
 use super::dir::{self, TaskResult};
 use super::plan::{Plan, Task};
+use super::SweepError;
 use crate::error::RunError;
-use crate::state::State;
-use rayon::prelude::*;
+use crate::progress::Progress;
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
@@ -29,14 +29,13 @@ pub struct Outcome {
 }
 
 /// Parse `--task`: `I`, `I-J` (inclusive) or comma-separated lists of those.
-pub fn parse_selection(s: &str, n: usize) -> Result<Vec<usize>, String> {
+pub fn parse_selection(s: &str, n: usize) -> Result<Vec<usize>, SweepError> {
     let mut out = Vec::new();
     for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
-        let bad = || {
-            format!(
-                "--task {s}: `{part}` is not I or I-J (tasks are 0..={})",
-                n.saturating_sub(1)
-            )
+        let bad = || SweepError::BadTask {
+            given: s.to_string(),
+            part: part.to_string(),
+            last: n.saturating_sub(1),
         };
         let (a, b) = match part.split_once('-') {
             Some((a, b)) => (
@@ -54,21 +53,24 @@ pub fn parse_selection(s: &str, n: usize) -> Result<Vec<usize>, String> {
         out.extend(a..=b);
     }
     if out.is_empty() {
-        return Err(format!("--task {s}: no task given"));
+        return Err(SweepError::NoTask {
+            given: s.to_string(),
+        });
     }
     out.sort_unstable();
     out.dedup();
     Ok(out)
 }
 
-/// Run the `selection` (all tasks if `None`) of `plan` into `dir` with `jobs` threads.
+/// Run the `selection` (all tasks if `None`) of `plan` into `dir` with `jobs` threads, one
+/// unit of `progress` per task run.
 pub fn run_tasks(
     plan: &Plan,
     dir: &Path,
     selection: Option<&[usize]>,
     jobs: Option<usize>,
-    progress: bool,
-) -> Result<Outcome, String> {
+    progress: &dyn Progress,
+) -> Result<Outcome, SweepError> {
     dir::prepare(plan, dir)?;
     let wall = Instant::now();
     let all: Vec<usize> = (0..plan.tasks.len()).collect();
@@ -84,65 +86,51 @@ pub fn run_tasks(
         skipped: selected.len() - pending.len(),
         ..Outcome::default()
     };
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(n) = jobs {
-        builder = builder.num_threads(n.max(1));
-    }
-    let pool = builder
-        .build()
-        .map_err(|e| format!("cannot start threads: {e}"))?;
-    let pb = if progress {
-        crate::cli::progress_bar(pending.len() as u64, "sweep")
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
     let worker = dir::worker_id();
     let abort_after: Option<usize> = std::env::var("GRANCHAIN_TEST_ABORT_AFTER")
         .ok()
         .and_then(|s| s.parse().ok());
     let written = AtomicUsize::new(0);
     let log = Mutex::new((Vec::new(), Vec::new(), 0.0f64, 0usize));
-    pool.install(|| {
-        pending.par_iter().with_max_len(1).for_each(|t| {
-            if crate::run::INTERRUPTED.load(Ordering::Relaxed) {
-                log.lock()
-                    .unwrap()
-                    .1
-                    .push((t.index, "interrupted".to_string()));
-                return;
-            }
-            let r = run_one(plan, t, &worker);
-            let mut g = log.lock().unwrap();
-            match r {
-                None => g.1.push((t.index, "interrupted".into())),
-                Some(res) => {
-                    let text = serde_json::to_string_pretty(&res).unwrap() + "\n";
-                    match crate::output::write_atomic(
-                        &dir::task_path(dir, t.index),
-                        text.as_bytes(),
-                    ) {
-                        Err(e) => g.1.push((t.index, format!("cannot write the result: {e}"))),
-                        Ok(()) => {
-                            g.2 += res.wall_seconds;
-                            g.3 += 1;
-                            if !res.ok {
-                                g.0.push(t.index);
-                            }
-                            let n = written.fetch_add(1, Ordering::SeqCst) + 1;
-                            if abort_after.is_some_and(|k| n >= k) {
-                                // Test hook: simulate a crash right after the k-th result.
-                                eprintln!("GRANCHAIN_TEST_ABORT_AFTER: aborting after {n} task(s)");
-                                std::process::abort();
-                            }
+    let options = crate::jobs::Options {
+        threads: jobs,
+        label: "sweep",
+    };
+    let finished = crate::jobs::run(&pending, options, progress, |t| {
+        let r = run_one(plan, t, &worker);
+        let mut g = log.lock().unwrap();
+        match r {
+            None => g.1.push((t.index, "interrupted".into())),
+            Some(res) => {
+                let text = serde_json::to_string_pretty(&res).unwrap() + "\n";
+                match crate::output::write_atomic(&dir::task_path(dir, t.index), text.as_bytes()) {
+                    Err(e) => g.1.push((t.index, format!("cannot write the result: {e}"))),
+                    Ok(()) => {
+                        g.2 += res.wall_seconds;
+                        g.3 += 1;
+                        if !res.ok {
+                            g.0.push(t.index);
+                        }
+                        let n = written.fetch_add(1, Ordering::SeqCst) + 1;
+                        if abort_after.is_some_and(|k| n >= k) {
+                            // Test hook: simulate a crash right after the k-th result.
+                            eprintln!("GRANCHAIN_TEST_ABORT_AFTER: aborting after {n} task(s)");
+                            std::process::abort();
                         }
                     }
                 }
             }
-            drop(g);
-            pb.inc(1);
-        })
-    });
-    pb.finish_and_clear();
+        }
+    })?;
+    {
+        // Tasks not started because of Ctrl-C.
+        let mut g = log.lock().unwrap();
+        for (t, r) in pending.iter().zip(&finished.results) {
+            if r.is_none() {
+                g.1.push((t.index, "interrupted".to_string()));
+            }
+        }
+    }
     let (mut failed, mut not_written, secs, ran) = log.into_inner().unwrap();
     failed.sort_unstable();
     not_written.sort();
@@ -160,9 +148,7 @@ fn run_one(plan: &Plan, t: &Task, worker: &str) -> Option<TaskResult> {
     let obs = &plan.spec.file.observables;
     let start = Instant::now();
     let r = t.config.resolve().expect("checked by Plan::new");
-    let mut method = (r.method.make)(&r.settings);
-    let initial = State::at_rest_with_velocities(&r.chain, r.velocities.clone());
-    let out = crate::run::run(&r.chain, initial, method.as_mut(), r.stop, &r.observe, None);
+    let out = crate::run::simulate(&r, None);
     let (ok, error, values) = match out {
         Ok(out) => (true, None, super::observables::values(obs, &out)),
         Err(RunError::Interrupted { .. }) => return None,

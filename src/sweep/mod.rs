@@ -6,6 +6,7 @@
 //! ([`dir`]), one atomic result file per task, skipping tasks already done; [`collect`] merges
 //! them into CSV and NPY in task order; [`slurm`] runs the same tasks as a SLURM job array;
 //! [`plot`] draws a collected observable against an axis (`granchain report sweep`).
+//! The command line only parses flags and prints; everything here takes plain options.
 
 pub mod collect;
 pub mod dir;
@@ -17,94 +18,158 @@ pub mod plot;
 pub mod slurm;
 pub mod spec;
 
-use crate::cli::Failure;
-use clap::{Args, Subcommand};
 use std::path::{Path, PathBuf};
+use thiserror::Error;
 
-pub use plot::ReportArgs;
-
-/// `granchain sweep ...`.
-#[derive(Args)]
-pub struct SweepArgs {
-    #[command(subcommand)]
-    pub command: SweepCommand,
-}
-
-#[derive(Subcommand)]
-pub enum SweepCommand {
-    /// Check a sweep spec and print its tasks, each with the content hash of its config.
-    Plan {
-        /// Sweep spec (TOML); see validation/sweeps/gamma-scan.toml.
-        spec: PathBuf,
+/// Why a sweep could not be planned, run, collected or plotted.
+#[derive(Debug, Clone, Error, PartialEq)]
+pub enum SweepError {
+    /// A spec (or its base config) that cannot be read.
+    #[error("{path}: cannot read: {message}")]
+    Read {
+        /// The file, as named in messages.
+        path: String,
+        /// The I/O error.
+        message: String,
     },
-    /// Run the tasks in parallel (skipping those already done), then collect.
-    Run(RunArgs),
-    /// Merge the task results of a sweep directory into sweep.csv and sweep.npy.
-    Collect {
+    /// A spec with syntax or axis problems (all of them, one a line).
+    #[error("{path}: {}", .problems.join("\n"))]
+    Spec {
+        /// The spec file.
+        path: String,
+        /// What is wrong.
+        problems: Vec<String>,
+    },
+    /// Task configs that do not check (at most 20, then a count).
+    #[error("{path}: the sweep was not started:\n{}", .problems.join("\n"))]
+    Tasks {
+        /// The spec file.
+        path: String,
+        /// What is wrong, naming task and axis values.
+        problems: Vec<String>,
+    },
+    /// A directory without a readable manifest.
+    #[error(
+        "{}: cannot read: {message} (not a sweep directory? `granchain sweep run SPEC --out DIR` creates one)",
+        .path.display()
+    )]
+    NotASweep {
+        /// The manifest path.
+        path: PathBuf,
+        /// The I/O error.
+        message: String,
+    },
+    /// A manifest that does not parse.
+    #[error("{}: {message}", .path.display())]
+    Manifest {
+        /// The manifest path.
+        path: PathBuf,
+        /// The parse error.
+        message: String,
+    },
+    /// The directory belongs to another sweep.
+    #[error(
+        "{} holds another sweep ({differ}, or other columns): choose another --out, or delete it to start over",
+        .dir.display()
+    )]
+    OtherSweep {
         /// The sweep directory.
         dir: PathBuf,
+        /// The first difference found.
+        differ: String,
     },
-    /// Run the tasks as a SLURM job array (sbatch), optionally waiting and collecting.
-    Submit(SubmitArgs),
+    /// A file that could not be written.
+    #[error("{}: {message}", .path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        message: String,
+    },
+    /// A `--task` selection that is not `I` or `I-J`, or out of range.
+    #[error("--task {given}: `{part}` is not I or I-J (tasks are 0..={last})")]
+    BadTask {
+        /// The whole selection.
+        given: String,
+        /// The offending part.
+        part: String,
+        /// The last task index.
+        last: usize,
+    },
+    /// An empty `--task` selection.
+    #[error("--task {given}: no task given")]
+    NoTask {
+        /// The selection.
+        given: String,
+    },
+    /// The worker threads could not start.
+    #[error(transparent)]
+    Jobs(#[from] crate::jobs::JobsError),
+    /// A task result holds a value that is not a number.
+    #[error("{}: value {value} is not a number", .path.display())]
+    NotANumber {
+        /// The task result file.
+        path: PathBuf,
+        /// The value.
+        value: String,
+    },
+    /// Tasks without a result.
+    #[error(
+        "{}: {} of {total} task(s) have no result yet: {}; run the sweep again (`granchain sweep run` skips the tasks already done) or `granchain sweep submit --slurm --retry-failed`",
+        .dir.display(),
+        .missing.len(),
+        collect::list(.missing)
+    )]
+    Incomplete {
+        /// The sweep directory.
+        dir: PathBuf,
+        /// The tasks without a result.
+        missing: Vec<usize>,
+        /// All tasks.
+        total: usize,
+    },
+    /// A CSV or NPY encoding or decoding error.
+    #[error("{0}")]
+    Table(String),
+    /// No collected `sweep.csv` to plot.
+    #[error("{}: {message} (run `granchain sweep collect {}` first)", .path.display(), .dir.display())]
+    NotCollected {
+        /// The CSV path.
+        path: PathBuf,
+        /// The sweep directory.
+        dir: PathBuf,
+        /// The read error.
+        message: String,
+    },
+    /// A plotted column that the collected CSV does not have.
+    #[error(
+        "{}: no column `{name}`; {}columns: {}",
+        .path.display(),
+        .closest.as_ref().map(|s| format!("did you mean `{s}`? ")).unwrap_or_default(),
+        .columns.join(", ")
+    )]
+    NoColumn {
+        /// The CSV path.
+        path: PathBuf,
+        /// The column asked for.
+        name: String,
+        /// The closest column, if one is close.
+        closest: Option<String>,
+        /// Every column.
+        columns: Vec<String>,
+    },
+    /// A figure that could not be drawn or written.
+    #[error("{0}")]
+    Figure(String),
 }
 
-#[derive(Args)]
-pub struct RunArgs {
-    /// Sweep spec (TOML).
-    pub spec: PathBuf,
-    /// Sweep directory [default: the spec's sweep.out, else out/sweeps/<spec file stem>].
-    #[arg(long, value_name = "DIR")]
-    pub out: Option<PathBuf>,
-    /// Worker threads [default: one per core].
-    #[arg(long, value_name = "N")]
-    pub jobs: Option<usize>,
-    /// Run only these tasks (I, I-J or a comma list), e.g. from a scheduler; does not collect.
-    #[arg(long, value_name = "LIST")]
-    pub task: Option<String>,
+/// Read a spec and check every task of it.
+pub fn load_plan(spec: &Path) -> Result<plan::Plan, SweepError> {
+    plan::Plan::new(spec::Spec::load(spec)?)
 }
 
-#[derive(Args)]
-pub struct SubmitArgs {
-    /// Sweep spec (TOML).
-    pub spec: PathBuf,
-    /// Use the SLURM backend (the only one).
-    #[arg(long)]
-    pub slurm: bool,
-    /// Sweep directory [default: as for `sweep run`]; must be on a file system the nodes share.
-    #[arg(long, value_name = "DIR")]
-    pub out: Option<PathBuf>,
-    /// SLURM partition (sbatch --partition).
-    #[arg(long, value_name = "P")]
-    pub partition: Option<String>,
-    /// Time limit per array index (sbatch --time, e.g. 00:30:00).
-    #[arg(long, value_name = "T")]
-    pub time: Option<String>,
-    /// At most this many array indices running at once (--array=...%M).
-    #[arg(long, value_name = "M")]
-    pub array_max: Option<usize>,
-    /// Tasks per array index.
-    #[arg(long, value_name = "K", default_value_t = 1)]
-    pub tasks_per_job: usize,
-    /// Follow the job until it ends, list failed tasks, collect.
-    #[arg(long)]
-    pub wait: bool,
-    /// With --wait: give up following after this many seconds (the job keeps running).
-    #[arg(long, value_name = "SECONDS")]
-    pub wait_timeout: Option<f64>,
-    /// Resubmit only the tasks of earlier submissions that have no result.
-    #[arg(long)]
-    pub retry_failed: bool,
-    /// Write the job script but do not submit it.
-    #[arg(long)]
-    pub script_only: bool,
-}
-
-fn load_plan(spec: &Path) -> Result<plan::Plan, Failure> {
-    let s = spec::Spec::load(spec).map_err(Failure::input)?;
-    plan::Plan::new(s).map_err(Failure::input)
-}
-
-fn out_dir(plan: &plan::Plan, spec: &Path, out: &Option<PathBuf>) -> PathBuf {
+/// The sweep directory: `out`, else the spec's `sweep.out`, else `out/sweeps/<spec stem>`.
+pub fn out_dir(plan: &plan::Plan, spec: &Path, out: &Option<PathBuf>) -> PathBuf {
     out.clone()
         .or_else(|| plan.spec.file.sweep.out.clone())
         .unwrap_or_else(|| {
@@ -112,115 +177,4 @@ fn out_dir(plan: &plan::Plan, spec: &Path, out: &Option<PathBuf>) -> PathBuf {
                 .join("sweeps")
                 .join(spec.file_stem().unwrap_or_default())
         })
-}
-
-/// The `sweep` subcommand.
-pub fn command(a: SweepArgs) -> Result<(), Failure> {
-    match a.command {
-        SweepCommand::Plan { spec } => {
-            print!("{}", load_plan(&spec)?.table());
-            Ok(())
-        }
-        SweepCommand::Run(r) => cmd_run(r),
-        SweepCommand::Collect { dir } => {
-            let (c, paths) = collect::collect(&dir).map_err(Failure::run)?;
-            println!(
-                "collected {} task(s) x {} column(s) into {}",
-                c.text.len(),
-                c.columns.len(),
-                paths
-                    .iter()
-                    .map(|p| p.display().to_string())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            );
-            Ok(())
-        }
-        SweepCommand::Submit(s) => cmd_submit(s),
-    }
-}
-
-fn cmd_run(a: RunArgs) -> Result<(), Failure> {
-    let plan = load_plan(&a.spec)?;
-    let dir = out_dir(&plan, &a.spec, &a.out);
-    let selection = a
-        .task
-        .as_deref()
-        .map(|s| exec::parse_selection(s, plan.tasks.len()))
-        .transpose()
-        .map_err(Failure::input)?;
-    let o = exec::run_tasks(&plan, &dir, selection.as_deref(), a.jobs, a.task.is_none())
-        .map_err(Failure::input)?;
-    println!(
-        "{}: {} task(s) selected: ran {}, skipped {} already done, {} run(s) failed; wall {:.2} s, task time {:.2} s",
-        dir.display(),
-        o.selected,
-        o.ran,
-        o.skipped,
-        o.run_failed.len(),
-        o.wall_seconds,
-        o.task_seconds
-    );
-    if !o.run_failed.is_empty() {
-        println!(
-            "runs that failed (recorded with ok = 0, see tasks/NNNNN.json for why): {}",
-            collect::list(&o.run_failed)
-        );
-    }
-    if o.interrupted {
-        return Err(Failure {
-            code: 130,
-            message: format!(
-                "interrupted: {} task(s) not finished; run the same command again to continue (finished tasks are kept)",
-                o.not_written.len()
-            ),
-        });
-    }
-    if !o.not_written.is_empty() {
-        let l: Vec<String> = o
-            .not_written
-            .iter()
-            .map(|(t, e)| format!("task {t}: {e}"))
-            .collect();
-        return Err(Failure::run(l.join("\n")));
-    }
-    if a.task.is_none() {
-        let (_, paths) = collect::collect(&dir).map_err(Failure::run)?;
-        println!(
-            "collected {}",
-            paths
-                .iter()
-                .map(|p| p.display().to_string())
-                .collect::<Vec<_>>()
-                .join(", ")
-        );
-    }
-    Ok(())
-}
-
-fn cmd_submit(a: SubmitArgs) -> Result<(), Failure> {
-    if !a.slurm {
-        return Err(Failure::input(
-            "sweep submit needs a backend: pass --slurm (the only one)",
-        ));
-    }
-    let plan = load_plan(&a.spec)?;
-    let dir = out_dir(&plan, &a.spec, &a.out);
-    let o = slurm::Options {
-        partition: a.partition,
-        time: a.time,
-        array_max: a.array_max,
-        tasks_per_job: a.tasks_per_job,
-        wait: a.wait,
-        wait_timeout: a.wait_timeout,
-        retry_failed: a.retry_failed,
-        script_only: a.script_only,
-    };
-    match slurm::submit(&plan, &dir, &o) {
-        Ok(text) => {
-            print!("{text}");
-            Ok(())
-        }
-        Err((code, message)) => Err(Failure { code, message }),
-    }
 }

@@ -79,7 +79,7 @@ fn blame(e: &InvalidValue, task: usize, values: &[(String, toml::Value)]) -> Str
 
 impl Plan {
     /// Build and check every task; all problems are reported together (at most 20 lines).
-    pub fn new(spec: Spec) -> Result<Plan, String> {
+    pub fn new(spec: Spec) -> Result<Plan, super::SweepError> {
         let mut errors: Vec<String> = Vec::new();
         let mut tasks = Vec::new();
         let obs = &spec.file.observables;
@@ -117,8 +117,9 @@ impl Plan {
                 Err(e) => errors.extend(e.0.iter().map(|e| blame(e, index, &values))),
                 Ok(r) => {
                     if !spec.file.sweep.force {
-                        if let Err(m) = crate::cli::check_stability(&r) {
-                            let e = InvalidValue::new("integrator.dt", r.settings.dt, m);
+                        if let Err(m) = crate::preflight::check_stability(&r) {
+                            let e =
+                                InvalidValue::new("integrator.dt", r.settings.dt, m.to_string());
                             errors.push(blame(&e, index, &values));
                         }
                     }
@@ -148,11 +149,10 @@ impl Plan {
             if n > 20 {
                 errors.push(format!("... and {} more", n - 20));
             }
-            return Err(format!(
-                "{}: the sweep was not started:\n{}",
-                spec.path,
-                errors.join("\n")
-            ));
+            return Err(super::SweepError::Tasks {
+                path: spec.path.clone(),
+                problems: errors,
+            });
         }
         let observable_columns = columns(obs);
         Ok(Plan {

@@ -1,43 +1,36 @@
 //! `granchain report sweep DIR --x AXIS --y OBSERVABLE`: a collected observable against an
 //! axis, one curve per combination of the other axes, as SVG and PNG.
 
-use crate::cli::Failure;
+use super::SweepError;
 use crate::report::figure::{Axis, Figure, LegendAt, Marker, Panel, Series, Style, PALETTE};
-use clap::{Args, Subcommand};
 use std::path::PathBuf;
 
-/// `granchain report ...`.
-#[derive(Args)]
-pub struct ReportArgs {
-    #[command(subcommand)]
-    pub what: ReportWhat,
-}
-
-#[derive(Subcommand)]
-pub enum ReportWhat {
-    /// Plot a collected sweep observable against an axis (SVG and PNG).
-    Sweep(ReportSweepArgs),
-}
-
-#[derive(Args)]
-pub struct ReportSweepArgs {
-    /// The sweep directory (after `granchain sweep collect`).
+/// What to plot: the library form of `granchain report sweep`'s options.
+#[derive(Debug, Clone, Default)]
+pub struct PlotOptions {
+    /// The sweep directory (after collecting).
     pub dir: PathBuf,
-    /// The axis (or any column) on the horizontal axis, e.g. chain.gamma.
-    #[arg(long, value_name = "AXIS")]
+    /// The axis (or any column) on the horizontal axis, e.g. `chain.gamma`.
     pub x: String,
-    /// The observable column(s) to plot, e.g. attenuation_51_199 (repeatable: one panel each).
-    #[arg(long, value_name = "OBSERVABLE", required = true)]
+    /// The observable column(s) to plot, one panel each.
     pub y: Vec<String>,
-    /// Output directory [default: DIR/plots].
-    #[arg(long, value_name = "DIR")]
+    /// Output directory; `None`: `DIR/plots`.
     pub out: Option<PathBuf>,
-    /// File name stem [default: <y>-vs-<x>].
-    #[arg(long)]
+    /// File name stem; `None`: `<y>-vs-<x>`.
     pub name: Option<String>,
-    /// Figure title [default: the sweep directory's name].
-    #[arg(long)]
+    /// Figure title; `None`: the sweep directory's name.
     pub title: Option<String>,
+}
+
+/// Where a plot went and what failed, with the exit-code class of the failure.
+#[derive(Debug, Clone, thiserror::Error, PartialEq)]
+pub enum PlotError {
+    /// Bad input: no sweep, not collected, an unknown column.
+    #[error(transparent)]
+    Input(SweepError),
+    /// The figure could not be drawn or written.
+    #[error(transparent)]
+    Write(SweepError),
 }
 
 /// Label and scale factor of a column for plotting.
@@ -55,39 +48,33 @@ fn label(col: &str) -> (String, f64) {
     }
 }
 
-pub fn command(a: ReportArgs) -> Result<(), Failure> {
-    match a.what {
-        ReportWhat::Sweep(s) => sweep(s),
-    }
-}
-
-fn sweep(a: ReportSweepArgs) -> Result<(), Failure> {
-    let m = super::dir::read_manifest(&a.dir).map_err(Failure::input)?;
+/// Draw a collected observable against an axis (SVG and PNG); returns the files written.
+pub fn plot(a: &PlotOptions) -> Result<Vec<PathBuf>, PlotError> {
+    let input = PlotError::Input;
+    let m = super::dir::read_manifest(&a.dir).map_err(input)?;
     let csv_path = a.dir.join("sweep.csv");
     let mut rd = csv::Reader::from_path(&csv_path).map_err(|e| {
-        Failure::input(format!(
-            "{}: {e} (run `granchain sweep collect {}` first)",
-            csv_path.display(),
-            a.dir.display()
-        ))
+        input(SweepError::NotCollected {
+            path: csv_path.clone(),
+            dir: a.dir.clone(),
+            message: e.to_string(),
+        })
     })?;
     let header: Vec<String> = rd
         .headers()
-        .map_err(|e| Failure::input(e.to_string()))?
+        .map_err(|e| input(SweepError::Table(e.to_string())))?
         .iter()
         .map(String::from)
         .collect();
     let col = |name: &str| {
         header.iter().position(|h| h == name).ok_or_else(|| {
             let names: Vec<&str> = header.iter().map(|s| s.as_str()).collect();
-            let hint = crate::suggest::closest(name, &names)
-                .map(|s| format!("did you mean `{s}`? "))
-                .unwrap_or_default();
-            Failure::input(format!(
-                "{}: no column `{name}`; {hint}columns: {}",
-                csv_path.display(),
-                header.join(", ")
-            ))
+            input(SweepError::NoColumn {
+                path: csv_path.clone(),
+                name: name.to_string(),
+                closest: crate::suggest::closest(name, &names).map(|s| s.to_string()),
+                columns: header.clone(),
+            })
         })
     };
     let xi = col(&a.x)?;
@@ -102,7 +89,7 @@ fn sweep(a: ReportSweepArgs) -> Result<(), Failure> {
         .records()
         .map(|r| r.map(|r| r.iter().map(String::from).collect()))
         .collect::<Result<_, _>>()
-        .map_err(|e| Failure::input(e.to_string()))?;
+        .map_err(|e| input(SweepError::Table(e.to_string())))?;
     let (xlabel, xs) = label(&a.x);
     let mut panels = Vec::new();
     for (&yi, yname) in yis.iter().zip(&a.y) {
@@ -172,9 +159,8 @@ fn sweep(a: ReportSweepArgs) -> Result<(), Failure> {
         panel_size: (900, 520),
         panels,
     };
-    let names = fig.write(&out).map_err(Failure::run)?;
-    for n in names {
-        println!("wrote {}", out.join(n).display());
-    }
-    Ok(())
+    let names = fig
+        .write(&out)
+        .map_err(|e| PlotError::Write(SweepError::Figure(e)))?;
+    Ok(names.into_iter().map(|n| out.join(n)).collect())
 }

@@ -7,6 +7,7 @@
 use super::collect::{self, list};
 use super::dir;
 use super::plan::Plan;
+use super::SweepError;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -24,6 +25,66 @@ pub struct Options {
     pub wait_timeout: Option<f64>,
     pub retry_failed: bool,
     pub script_only: bool,
+}
+
+/// Why a submission was refused (bad input: exit 2) or failed (exit 1).
+#[derive(Debug, Clone, thiserror::Error, PartialEq)]
+pub enum SubmitError {
+    /// The sweep directory cannot be prepared or read (input).
+    #[error(transparent)]
+    Directory(SweepError),
+    /// An earlier job of this sweep is still queued or running (input).
+    #[error(
+        "{}: job {job} (submission {number}) is still queued or running; wait for it (`squeue -j {job}`) before submitting again",
+        .dir.display()
+    )]
+    Busy {
+        /// The sweep directory.
+        dir: PathBuf,
+        /// The job id.
+        job: String,
+        /// The submission number.
+        number: usize,
+    },
+    /// Submitted before, with tasks missing, and `--retry-failed` not given (input).
+    #[error(
+        "{}: submitted before (job {job}), and {} task(s) have no result: {}\n{report}pass --retry-failed to resubmit only those",
+        .dir.display(),
+        .pending.len(),
+        list(.pending)
+    )]
+    SubmittedBefore {
+        /// The sweep directory.
+        dir: PathBuf,
+        /// The earlier job id (`?` if unknown).
+        job: String,
+        /// Tasks without a result.
+        pending: Vec<usize>,
+        /// Which submission ran each, and its log.
+        report: String,
+    },
+    /// Collecting the results failed.
+    #[error(transparent)]
+    Collect(SweepError),
+    /// A SLURM command could not run or failed, or the wait timed out.
+    #[error("{0}")]
+    Slurm(String),
+    /// A file could not be written.
+    #[error("{0}")]
+    Write(String),
+    /// The job ended with tasks that wrote no result.
+    #[error(
+        "job {job} ended with {} task(s) failed (no result written):\n{report}resubmit only those with `granchain sweep submit SPEC --slurm --retry-failed --wait`",
+        .failed.len()
+    )]
+    TasksFailed {
+        /// The job id.
+        job: String,
+        /// Tasks without a result.
+        failed: Vec<usize>,
+        /// Which submission ran each, and its log.
+        report: String,
+    },
 }
 
 /// One `sbatch` of the sweep, recorded in `slurm/submissions.json`.
@@ -194,7 +255,7 @@ fn states(job: &str) -> BTreeMap<usize, String> {
 }
 
 /// Follow `job` until nothing of it is queued or running.
-fn follow(job: &str, timeout: Option<f64>) -> Result<(), String> {
+fn follow(job: &str, timeout: Option<f64>, log: &dyn Fn(&str)) -> Result<(), String> {
     let t0 = Instant::now();
     let mut last = String::new();
     loop {
@@ -212,7 +273,7 @@ fn follow(job: &str, timeout: Option<f64>) -> Result<(), String> {
                 .collect::<Vec<_>>()
                 .join(", ");
             if now != last {
-                eprintln!("job {job}: {now}");
+                log(&format!("job {job}: {now}\n"));
                 last = now;
             }
         }
@@ -253,16 +314,21 @@ pub fn failure_report(dir: &Path, missing: &[usize], subs: &[Submission]) -> Str
     s
 }
 
-/// `sweep submit --slurm`: returns the text to print, or an error (exit code 1 if tasks failed).
-pub fn submit(plan: &Plan, dir: &Path, o: &Options) -> Result<String, (i32, String)> {
-    let input = |e: String| (2, e);
-    dir::prepare(plan, dir).map_err(input)?;
-    let m = dir::read_manifest(dir).map_err(input)?;
+/// `sweep submit --slurm`: returns the text to print. With `wait`, the text so far and the
+/// job's progress go to `log` while the job runs.
+pub fn submit(
+    plan: &Plan,
+    dir: &Path,
+    o: &Options,
+    log: &dyn Fn(&str),
+) -> Result<String, SubmitError> {
+    dir::prepare(plan, dir).map_err(SubmitError::Directory)?;
+    let m = dir::read_manifest(dir).map_err(SubmitError::Directory)?;
     let mut subs = read_submissions(dir);
     let mut out = String::new();
     let pending = collect::missing(dir, &m);
     if pending.is_empty() {
-        let (_, paths) = collect::collect(dir).map_err(|e| (1, e))?;
+        let (_, paths) = collect::collect(dir).map_err(SubmitError::Collect)?;
         return Ok(format!(
             "all {} task(s) are done; collected {}\n",
             m.tasks.len(),
@@ -275,22 +341,21 @@ pub fn submit(plan: &Plan, dir: &Path, o: &Options) -> Result<String, (i32, Stri
     }
     if let Some(last) = subs.last() {
         if let Some(j) = &last.job_id {
-            if active(j).map_err(|e| (1, e))? {
-                return Err((2, format!(
-                    "{}: job {j} (submission {}) is still queued or running; wait for it (`squeue -j {j}`) before submitting again",
-                    dir.display(), last.number
-                )));
+            if active(j).map_err(SubmitError::Slurm)? {
+                return Err(SubmitError::Busy {
+                    dir: dir.to_path_buf(),
+                    job: j.clone(),
+                    number: last.number,
+                });
             }
         }
         if !o.retry_failed {
-            return Err((2, format!(
-                "{}: submitted before (job {}), and {} task(s) have no result: {}\n{}pass --retry-failed to resubmit only those",
-                dir.display(),
-                last.job_id.as_deref().unwrap_or("?"),
-                pending.len(),
-                list(&pending),
-                failure_report(dir, &pending, &subs)
-            )));
+            return Err(SubmitError::SubmittedBefore {
+                dir: dir.to_path_buf(),
+                job: last.job_id.as_deref().unwrap_or("?").to_string(),
+                report: failure_report(dir, &pending, &subs),
+                pending,
+            });
         }
         out += &format!(
             "resubmitting {} failed task(s):\n{}",
@@ -303,10 +368,10 @@ pub fn submit(plan: &Plan, dir: &Path, o: &Options) -> Result<String, (i32, Stri
     let number = subs.len() + 1;
     let script_path = dir.join("slurm").join(format!("job-{number}.sh"));
     std::fs::create_dir_all(dir.join("slurm").join("logs"))
-        .map_err(|e| (1, format!("{}: {e}", dir.display())))?;
+        .map_err(|e| SubmitError::Write(format!("{}: {e}", dir.display())))?;
     let text = script(plan, dir, number, &chunks, o);
     crate::output::write_atomic(&script_path, text.as_bytes())
-        .map_err(|e| (1, format!("{}: {e}", script_path.display())))?;
+        .map_err(|e| SubmitError::Write(format!("{}: {e}", script_path.display())))?;
     #[cfg(unix)]
     {
         use std::os::unix::fs::PermissionsExt;
@@ -321,7 +386,7 @@ pub fn submit(plan: &Plan, dir: &Path, o: &Options) -> Result<String, (i32, Stri
         return Ok(out);
     }
     let sp = script_path.display().to_string();
-    let id = run_cmd("sbatch", &["--parsable", &sp]).map_err(|e| (1, e))?;
+    let id = run_cmd("sbatch", &["--parsable", &sp]).map_err(SubmitError::Slurm)?;
     let job = id.trim().split(';').next().unwrap_or("").to_string();
     subs.push(Submission {
         number,
@@ -333,7 +398,7 @@ pub fn submit(plan: &Plan, dir: &Path, o: &Options) -> Result<String, (i32, Stri
         &submissions_path(dir),
         (serde_json::to_string_pretty(&subs).unwrap() + "\n").as_bytes(),
     )
-    .map_err(|e| (1, e.to_string()))?;
+    .map_err(|e| SubmitError::Write(e.to_string()))?;
     out += &format!(
         "submitted job {job}: {} task(s) in {} array index(es) of up to {k}\n",
         pending.len(),
@@ -346,18 +411,18 @@ pub fn submit(plan: &Plan, dir: &Path, o: &Options) -> Result<String, (i32, Stri
         );
         return Ok(out);
     }
-    eprint!("{out}");
+    log(&out);
     out.clear();
-    follow(&job, o.wait_timeout).map_err(|e| (1, e))?;
+    follow(&job, o.wait_timeout, log).map_err(SubmitError::Slurm)?;
     let still = collect::missing(dir, &m);
     if !still.is_empty() {
-        return Err((1, format!(
-            "job {job} ended with {} task(s) failed (no result written):\n{}resubmit only those with `granchain sweep submit SPEC --slurm --retry-failed --wait`",
-            still.len(),
-            failure_report(dir, &still, &subs)
-        )));
+        return Err(SubmitError::TasksFailed {
+            job,
+            report: failure_report(dir, &still, &subs),
+            failed: still,
+        });
     }
-    let (_, paths) = collect::collect(dir).map_err(|e| (1, e))?;
+    let (_, paths) = collect::collect(dir).map_err(SubmitError::Collect)?;
     out += &format!(
         "job {job} done: all {} task(s) have results; collected {}\n",
         m.tasks.len(),

@@ -28,6 +28,7 @@
 //! stats = true                # steps, rejected steps, force evaluations, end time
 //! ```
 
+use super::SweepError;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -146,28 +147,37 @@ pub struct Spec {
 
 impl Spec {
     /// Read and check a spec file (syntax, axes); task configs are checked by `plan`.
-    pub fn load(path: &Path) -> Result<Spec, String> {
+    pub fn load(path: &Path) -> Result<Spec, SweepError> {
         let p = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| format!("{p}: cannot read: {e}"))?;
+        let text = std::fs::read_to_string(path).map_err(|e| SweepError::Read {
+            path: p.clone(),
+            message: e.to_string(),
+        })?;
         Self::parse(&text, &p, path.parent().unwrap_or(Path::new(".")))
     }
 
     /// Parse spec text; `dir` resolves a relative `base.config`.
-    pub fn parse(text: &str, path: &str, dir: &Path) -> Result<Spec, String> {
-        let file: SpecFile = toml::from_str(text).map_err(|e| format!("{path}: {e}"))?;
+    pub fn parse(text: &str, path: &str, dir: &Path) -> Result<Spec, SweepError> {
+        let one = |m: String| SweepError::Spec {
+            path: path.into(),
+            problems: vec![m],
+        };
+        let file: SpecFile = toml::from_str(text).map_err(|e| one(e.to_string()))?;
         let base_text = match (&file.base.config, &file.base.inline) {
             (Some(c), None) => {
-                let c = if c.is_absolute() { c.clone() } else { dir.join(c) };
-                std::fs::read_to_string(&c).map_err(|e| {
-                    format!("{path}: base.config = {}: cannot read: {e}", c.display())
-                })?
+                let c = if c.is_absolute() {
+                    c.clone()
+                } else {
+                    dir.join(c)
+                };
+                std::fs::read_to_string(&c)
+                    .map_err(|e| one(format!("base.config = {}: cannot read: {e}", c.display())))?
             }
-            (None, Some(t)) => toml::to_string(t).map_err(|e| format!("{path}: base.inline: {e}"))?,
-            _ => {
-                return Err(format!(
-                    "{path}: [base] needs exactly one of `config` (a run config file) or `inline` (a table)"
-                ))
-            }
+            (None, Some(t)) => toml::to_string(t).map_err(|e| one(format!("base.inline: {e}")))?,
+            _ => return Err(one(
+                "[base] needs exactly one of `config` (a run config file) or `inline` (a table)"
+                    .into(),
+            )),
         };
         let mut errors = Vec::new();
         let mut axes = Vec::new();
@@ -215,7 +225,10 @@ impl Spec {
             errors.push("observables.attenuation: beads are numbered from 1".into());
         }
         if !errors.is_empty() {
-            return Err(format!("{path}: {}", errors.join("\n")));
+            return Err(SweepError::Spec {
+                path: path.into(),
+                problems: errors,
+            });
         }
         Ok(Spec {
             path: path.into(),
@@ -281,7 +294,7 @@ fn as_f64(v: &toml::Value) -> Option<f64> {
 }
 
 /// An axis's values from `values`, `start/stop/step` or `start/stop/num` (+ `scale`).
-pub fn expand(a: &AxisSpec) -> Result<Vec<toml::Value>, String> {
+pub(crate) fn expand(a: &AxisSpec) -> Result<Vec<toml::Value>, String> {
     let range = a.start.is_some() || a.stop.is_some() || a.step.is_some() || a.num.is_some();
     if let Some(v) = &a.values {
         if range || a.scale.is_some() {

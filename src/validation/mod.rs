@@ -12,57 +12,108 @@ pub mod measure;
 pub mod reference;
 pub mod report;
 
-use crate::cli::Failure;
 use crate::integrators::{MethodEntry, METHODS};
+use crate::progress::Progress;
 use case::{glob_match, Case, Expect, Observable};
-use rayon::prelude::*;
 use reference::{Ctx, StoredFile, Value};
 use report::{Row, Verdict};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::time::Instant;
 
-/// `granchain validate` options.
-#[derive(clap::Args, Clone, Debug)]
-pub struct ValidateArgs {
-    /// Only methods whose name matches (exact name or glob, e.g. 'yoshida*').
-    #[arg(long, value_name = "NAME")]
-    pub method: Option<String>,
-    /// Only cases whose file stem matches the glob (e.g. 'two-body-*').
-    #[arg(long, value_name = "GLOB")]
-    pub case: Option<String>,
-    /// Only the quick subset (cases with `quick = true`).
-    #[arg(long)]
-    pub quick: bool,
-    /// Rewrite stored references from this run, printing what changed.
-    #[arg(long)]
-    pub bless: bool,
-    /// Directory of case files.
-    #[arg(long, value_name = "DIR", default_value = "validation/cases")]
-    pub cases: PathBuf,
-    /// Directory of stored references.
-    #[arg(long, value_name = "DIR", default_value = "validation/reference")]
-    pub references: PathBuf,
-    /// Where validation.md and validation.json are written.
-    #[arg(long, value_name = "DIR", default_value = "reports")]
-    pub reports: PathBuf,
-}
-
-/// Library entry point options (the CLI's, plus the methods to draw from).
+/// What to validate: the library form of `granchain validate`'s options.
 #[derive(Clone)]
 pub struct Options {
-    pub args: ValidateArgs,
+    /// Only methods whose name matches (exact name or glob, e.g. `yoshida*`).
+    pub method: Option<String>,
+    /// Only cases whose file stem matches the glob (e.g. `two-body-*`).
+    pub case: Option<String>,
+    /// Only the quick subset (cases with `quick = true`).
+    pub quick: bool,
+    /// Rewrite stored references from this run (the changes are listed in the report).
+    pub bless: bool,
+    /// Directory of case files.
+    pub cases: PathBuf,
+    /// Directory of stored references.
+    pub references: PathBuf,
+    /// Where validation.md and validation.json are written.
+    pub reports: PathBuf,
     /// Methods to validate; default the registry. Tests add deliberately wrong variants.
     pub methods: Vec<&'static MethodEntry>,
 }
 
-impl Options {
-    pub fn new(args: ValidateArgs) -> Self {
+impl Default for Options {
+    /// Every case of `validation/cases` with every registered method, references in
+    /// `validation/reference`, reports in `reports` (paths relative to the working directory).
+    fn default() -> Self {
         Options {
-            args,
+            method: None,
+            case: None,
+            quick: false,
+            bless: false,
+            cases: PathBuf::from("validation/cases"),
+            references: PathBuf::from("validation/reference"),
+            reports: PathBuf::from("reports"),
             methods: METHODS.iter().collect(),
         }
     }
+}
+
+/// Why the suite could not run (bad input) or its reports could not be written.
+#[derive(Debug, Clone, thiserror::Error, PartialEq)]
+pub enum ValidationError {
+    /// Case files that could not be listed or read, one message each.
+    #[error("{}", .0.join("\n"))]
+    CaseFiles(Vec<String>),
+    /// No case file matches the selection.
+    #[error(
+        "no case in {} matches{}{}",
+        .dir.display(),
+        .case.as_deref().map(|g| format!(" --case {g}")).unwrap_or_default(),
+        if *.quick { " --quick" } else { "" }
+    )]
+    NoCase {
+        /// The case directory.
+        dir: PathBuf,
+        /// The `--case` glob, if any.
+        case: Option<String>,
+        /// Only quick cases were asked for.
+        quick: bool,
+    },
+    /// No method matches `--method`.
+    #[error(
+        "--method {pattern}: no such method; {}valid: {}",
+        .closest.as_ref().map(|s| format!("did you mean `{s}`? ")).unwrap_or_default(),
+        .valid.join(", ")
+    )]
+    UnknownMethod {
+        /// The pattern given.
+        pattern: String,
+        /// The closest method name, if one is close.
+        closest: Option<String>,
+        /// Every method name.
+        valid: Vec<String>,
+    },
+    /// A case with a stored reference selects more than one method.
+    #[error(
+        "{}: a case with a stored reference must select one method ([methods] include), it selects {}",
+        .case.display(),
+        .methods.join(", ")
+    )]
+    StoredNeedsOneMethod {
+        /// The case file.
+        case: PathBuf,
+        /// The methods it selects.
+        methods: Vec<String>,
+    },
+    /// A file (blessed reference or report) could not be written.
+    #[error("{}: {message}", .path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        message: String,
+    },
 }
 
 /// What a suite run produced.
@@ -117,10 +168,10 @@ struct Outcome {
 }
 
 /// Load the cases the options select. Errors are input errors (exit 2).
-pub fn load_cases(args: &ValidateArgs) -> Result<Vec<Case>, String> {
+pub fn load_cases(args: &Options) -> Result<Vec<Case>, ValidationError> {
     let mut cases = Vec::new();
     let mut errors = Vec::new();
-    for p in case::case_paths(&args.cases)? {
+    for p in case::case_paths(&args.cases).map_err(|e| ValidationError::CaseFiles(vec![e]))? {
         let stem = p.file_stem().and_then(|s| s.to_str()).unwrap_or("");
         if args.case.as_deref().is_some_and(|g| !glob_match(g, stem)) {
             continue;
@@ -132,27 +183,23 @@ pub fn load_cases(args: &ValidateArgs) -> Result<Vec<Case>, String> {
         }
     }
     if !errors.is_empty() {
-        return Err(errors.join("\n"));
+        return Err(ValidationError::CaseFiles(errors));
     }
     if cases.is_empty() {
-        return Err(format!(
-            "no case in {} matches{}{}",
-            args.cases.display(),
-            args.case
-                .as_deref()
-                .map(|g| format!(" --case {g}"))
-                .unwrap_or_default(),
-            if args.quick { " --quick" } else { "" }
-        ));
+        return Err(ValidationError::NoCase {
+            dir: args.cases.clone(),
+            case: args.case.clone(),
+            quick: args.quick,
+        });
     }
     Ok(cases)
 }
 
 /// Run the suite. `Err` is an input error (bad case file, unknown method); failed checks are
 /// rows with a failing verdict.
-pub fn run_suite(opts: &Options) -> Result<SuiteReport, String> {
+pub fn run_suite(opts: &Options, progress: &dyn Progress) -> Result<SuiteReport, ValidationError> {
     let wall = Instant::now();
-    let a = &opts.args;
+    let a = opts;
     let methods: Vec<&'static MethodEntry> = match &a.method {
         None => opts.methods.clone(),
         Some(g) => {
@@ -164,13 +211,11 @@ pub fn run_suite(opts: &Options) -> Result<SuiteReport, String> {
                 .collect();
             if m.is_empty() {
                 let names: Vec<&str> = opts.methods.iter().map(|m| m.info.name).collect();
-                let hint = crate::suggest::closest(g, &names)
-                    .map(|s| format!("did you mean `{s}`? "))
-                    .unwrap_or_default();
-                return Err(format!(
-                    "--method {g}: no such method; {hint}valid: {}",
-                    names.join(", ")
-                ));
+                return Err(ValidationError::UnknownMethod {
+                    pattern: g.clone(),
+                    closest: crate::suggest::closest(g, &names).map(|s| s.to_string()),
+                    valid: names.iter().map(|s| s.to_string()).collect(),
+                });
             }
             m
         }
@@ -180,11 +225,10 @@ pub fn run_suite(opts: &Options) -> Result<SuiteReport, String> {
     for c in &cases {
         let ms = c.methods(&methods);
         if c.stored().is_some() && ms.len() > 1 {
-            return Err(format!(
-                "{}: a case with a stored reference must select one method ([methods] include), it selects {}",
-                c.path.display(),
-                ms.iter().map(|m| m.info.name).collect::<Vec<_>>().join(", ")
-            ));
+            return Err(ValidationError::StoredNeedsOneMethod {
+                case: c.path.clone(),
+                methods: ms.iter().map(|m| m.info.name.to_string()).collect(),
+            });
         }
         for m in ms {
             jobs.push(Job { case: c, method: m });
@@ -195,10 +239,12 @@ pub fn run_suite(opts: &Options) -> Result<SuiteReport, String> {
         .enumerate()
         .map(|(i, c)| (c.name.as_str(), i))
         .collect();
-    let outcomes: Vec<Outcome> = jobs
-        .par_iter()
-        .flat_map_iter(|j| run_job(j, index[j.case.name.as_str()]))
-        .collect();
+    let outcomes: Vec<Outcome> = crate::jobs::run_all(&jobs, "validate", progress, |j| {
+        run_job(j, index[j.case.name.as_str()])
+    })
+    .into_iter()
+    .flatten()
+    .collect();
 
     // Stored references: compare, or bless first.
     let mut stored: BTreeMap<usize, Result<StoredFile, String>> = BTreeMap::new();
@@ -239,8 +285,12 @@ pub fn run_suite(opts: &Options) -> Result<SuiteReport, String> {
                     let path = StoredFile::path(&a.references, name);
                     let text =
                         serde_json::to_string_pretty(&new).expect("reference serialises") + "\n";
-                    crate::output::write_atomic(&path, text.as_bytes())
-                        .map_err(|e| format!("{}: {e}", path.display()))?;
+                    crate::output::write_atomic(&path, text.as_bytes()).map_err(|e| {
+                        ValidationError::Write {
+                            path: path.clone(),
+                            message: e.to_string(),
+                        }
+                    })?;
                     for ch in changes {
                         blessed.push(format!("{name}: {ch}"));
                     }
@@ -500,73 +550,20 @@ fn compare(c: &Case, o: &Outcome, reference: Result<Value, String>) -> Row {
 }
 
 /// Write `validation.md` and `validation.json` into the report directory.
-pub fn write_reports(opts: &Options, r: &SuiteReport) -> Result<Vec<PathBuf>, String> {
-    let dir = &opts.args.reports;
+pub fn write_reports(opts: &Options, r: &SuiteReport) -> Result<Vec<PathBuf>, ValidationError> {
+    let dir = &opts.reports;
     let md = dir.join("validation.md");
     let js = dir.join("validation.json");
     let io = |p: &PathBuf, t: String| {
-        crate::output::write_atomic(p, t.as_bytes()).map_err(|e| format!("{}: {e}", p.display()))
+        crate::output::write_atomic(p, t.as_bytes()).map_err(|e| ValidationError::Write {
+            path: p.clone(),
+            message: e.to_string(),
+        })
     };
     io(&md, report::markdown(&r.rows, &r.summary()))?;
     io(
         &js,
-        report::json(
-            &r.rows,
-            r.quick,
-            r.wall_seconds,
-            &r.blessed,
-            &opts.args.cases,
-        ),
+        report::json(&r.rows, r.quick, r.wall_seconds, &r.blessed, &opts.cases),
     )?;
     Ok(vec![md, js])
-}
-
-/// `granchain validate`: run, print, write the reports; exit 1 when a check fails.
-pub fn cmd_validate(args: ValidateArgs) -> Result<(), Failure> {
-    let opts = Options::new(args);
-    let r = run_suite(&opts).map_err(Failure::input)?;
-    if crate::run::INTERRUPTED.load(std::sync::atomic::Ordering::Relaxed) {
-        // Interrupted runs are failed rows; a report of them would look like a failed
-        // validation, so nothing is written.
-        let blessed: Vec<&str> = r
-            .blessed
-            .iter()
-            .filter_map(|b| b.split_once(": wrote ").map(|(_, p)| p))
-            .collect();
-        return Err(crate::cli::interrupted(&if blessed.is_empty() {
-            format!(
-                "nothing was written ({} left as it was)",
-                opts.args.reports.display()
-            )
-        } else {
-            format!(
-                "wrote only the blessed references {}; no report ({} left as it was)",
-                blessed.join(", "),
-                opts.args.reports.display()
-            )
-        }));
-    }
-    let mut text = report::table(&r.rows);
-    for b in &r.blessed {
-        text += &format!("bless: {b}\n");
-    }
-    crate::cli::say(&text);
-    let written = write_reports(&opts, &r).map_err(Failure::run)?;
-    crate::cli::say(&format!(
-        "{}\nwrote {}\n",
-        r.summary(),
-        written
-            .iter()
-            .map(|p| p.display().to_string())
-            .collect::<Vec<_>>()
-            .join(", ")
-    ));
-    if r.passed() {
-        Ok(())
-    } else {
-        Err(Failure::run(format!(
-            "{} validation check(s) failed",
-            r.failures().len()
-        )))
-    }
 }

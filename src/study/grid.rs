@@ -1,5 +1,5 @@
-//! The sweep: every method over a range of dt (fixed-step) or rtol (adaptive), its errors
-//! against the reference, its cost, and its observed order.
+//! The study's grid of settings: every method over a range of dt (fixed-step) or rtol
+//! (adaptive), its errors against the reference, its cost, and its observed order.
 //!
 //! Settings: dt from `dt_start` (default 0.25 / omega_max, a sixteenth of the refusal limit
 //! of `crate::stability`) halved at each point; rtol from `rtol_start` (1e-3) divided by
@@ -13,20 +13,21 @@
 //! CSV, `*` in the table), left out of the order fits and of the cost-to-accuracy
 //! interpolation.
 //!
-//! Methods run in parallel (rayon, one task per method); each method's sequence depends only on
-//! its own results, so the output is the same for any number of threads (timings aside).
+//! Methods run in parallel ([`crate::jobs`], one job per method); each method's sequence
+//! depends only on its own results, so the output is the same for any number of threads
+//! (timings aside).
 
 use super::fit;
 use super::observables::{errors, Observable};
 use super::problem::{measure, Knob, Problem, Setting};
 use super::reference::Reference;
 use crate::integrators::MethodEntry;
-use rayon::prelude::*;
+use crate::progress::Progress;
 use serde::Serialize;
 
-/// What to sweep.
+/// Which methods and settings the grid covers.
 #[derive(Clone)]
-pub struct SweepOptions {
+pub struct GridOptions {
     pub methods: Vec<&'static MethodEntry>,
     /// The observable that ends a method's refinement at the reference's floor.
     pub primary: Observable,
@@ -38,13 +39,13 @@ pub struct SweepOptions {
     pub dt_start: Option<f64>,
     pub rtol_start: f64,
     pub rtol_min: f64,
-    /// Settings run once besides the sweep (the config's own setting: the baseline).
+    /// Settings run once besides the grid (the config's own setting: the baseline).
     pub baseline: Option<Setting>,
 }
 
-impl SweepOptions {
+impl GridOptions {
     pub fn new(methods: Vec<&'static MethodEntry>) -> Self {
-        SweepOptions {
+        GridOptions {
             methods,
             primary: Observable::Arrival,
             max_evals: 10_000_000,
@@ -57,7 +58,7 @@ impl SweepOptions {
     }
 }
 
-/// One run of the sweep.
+/// One run of the grid.
 #[derive(Debug, Clone, Serialize)]
 pub struct Row {
     pub method: &'static str,
@@ -145,7 +146,7 @@ fn method_line(
     problem: &Problem,
     reference: &Reference,
     m: &'static MethodEntry,
-    o: &SweepOptions,
+    o: &GridOptions,
 ) -> Vec<Row> {
     let mut rows: Vec<Row> = Vec::new();
     let (mut x, factor) = if m.info.adaptive {
@@ -178,13 +179,16 @@ fn method_line(
     rows
 }
 
-/// Run the sweep: one line per method (in parallel), then the baseline.
-pub fn sweep(problem: &Problem, reference: &Reference, o: &SweepOptions) -> Vec<Row> {
-    let mut lines: Vec<Vec<Row>> = o
-        .methods
-        .par_iter()
-        .map(|m| method_line(problem, reference, m, o))
-        .collect();
+/// Run the grid: one line per method (in parallel, one job each), then the baseline.
+pub fn run(
+    problem: &Problem,
+    reference: &Reference,
+    o: &GridOptions,
+    progress: &dyn Progress,
+) -> Vec<Row> {
+    let mut lines: Vec<Vec<Row>> = crate::jobs::run_all(&o.methods, "study", progress, |m| {
+        method_line(problem, reference, m, o)
+    });
     if let Some(b) = &o.baseline {
         lines.push(vec![row(problem, reference, b, true)]);
     }

@@ -1,0 +1,210 @@
+//! `granchain sweep plan|run|collect|submit`: parameter sweeps.
+
+use super::failure::Failure;
+use super::progress::Bar;
+use crate::progress::Silent;
+use crate::sweep::{collect, exec, load_plan, out_dir, slurm};
+use clap::{Args, Subcommand};
+use std::path::PathBuf;
+
+/// `granchain sweep ...`.
+#[derive(Args)]
+pub struct SweepArgs {
+    #[command(subcommand)]
+    pub command: SweepCommand,
+}
+
+/// The sweep subcommands.
+#[derive(Subcommand)]
+pub enum SweepCommand {
+    /// Check a sweep spec and print its tasks, each with the content hash of its config.
+    Plan {
+        /// Sweep spec (TOML); see validation/sweeps/gamma-scan.toml.
+        spec: PathBuf,
+    },
+    /// Run the tasks in parallel (skipping those already done), then collect.
+    Run(SweepRunArgs),
+    /// Merge the task results of a sweep directory into sweep.csv and sweep.npy.
+    Collect {
+        /// The sweep directory.
+        dir: PathBuf,
+    },
+    /// Run the tasks as a SLURM job array (sbatch), optionally waiting and collecting.
+    Submit(SubmitArgs),
+}
+
+/// `granchain sweep run` options.
+#[derive(Args)]
+pub struct SweepRunArgs {
+    /// Sweep spec (TOML).
+    pub spec: PathBuf,
+    /// Sweep directory [default: the spec's sweep.out, else out/sweeps/<spec file stem>].
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Worker threads [default: one per core].
+    #[arg(long, value_name = "N")]
+    pub jobs: Option<usize>,
+    /// Run only these tasks (I, I-J or a comma list), e.g. from a scheduler; does not collect.
+    #[arg(long, value_name = "LIST")]
+    pub task: Option<String>,
+}
+
+/// `granchain sweep submit` options.
+#[derive(Args)]
+pub struct SubmitArgs {
+    /// Sweep spec (TOML).
+    pub spec: PathBuf,
+    /// Use the SLURM backend (the only one).
+    #[arg(long)]
+    pub slurm: bool,
+    /// Sweep directory [default: as for `sweep run`]; must be on a file system the nodes share.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// SLURM partition (sbatch --partition).
+    #[arg(long, value_name = "P")]
+    pub partition: Option<String>,
+    /// Time limit per array index (sbatch --time, e.g. 00:30:00).
+    #[arg(long, value_name = "T")]
+    pub time: Option<String>,
+    /// At most this many array indices running at once (--array=...%M).
+    #[arg(long, value_name = "M")]
+    pub array_max: Option<usize>,
+    /// Tasks per array index.
+    #[arg(long, value_name = "K", default_value_t = 1)]
+    pub tasks_per_job: usize,
+    /// Follow the job until it ends, list failed tasks, collect.
+    #[arg(long)]
+    pub wait: bool,
+    /// With --wait: give up following after this many seconds (the job keeps running).
+    #[arg(long, value_name = "SECONDS")]
+    pub wait_timeout: Option<f64>,
+    /// Resubmit only the tasks of earlier submissions that have no result.
+    #[arg(long)]
+    pub retry_failed: bool,
+    /// Write the job script but do not submit it.
+    #[arg(long)]
+    pub script_only: bool,
+}
+
+/// The `sweep` subcommand.
+pub fn command(a: SweepArgs) -> Result<(), Failure> {
+    match a.command {
+        SweepCommand::Plan { spec } => {
+            print!("{}", load_plan(&spec).map_err(Failure::input)?.table());
+            Ok(())
+        }
+        SweepCommand::Run(r) => cmd_run(r),
+        SweepCommand::Collect { dir } => {
+            let (c, paths) = collect::collect(&dir).map_err(Failure::run)?;
+            println!(
+                "collected {} task(s) x {} column(s) into {}",
+                c.text.len(),
+                c.columns.len(),
+                paths
+                    .iter()
+                    .map(|p| p.display().to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+            Ok(())
+        }
+        SweepCommand::Submit(s) => cmd_submit(s),
+    }
+}
+
+fn cmd_run(a: SweepRunArgs) -> Result<(), Failure> {
+    let plan = load_plan(&a.spec).map_err(Failure::input)?;
+    let dir = out_dir(&plan, &a.spec, &a.out);
+    let selection = a
+        .task
+        .as_deref()
+        .map(|s| exec::parse_selection(s, plan.tasks.len()))
+        .transpose()
+        .map_err(Failure::input)?;
+    // A bar for a whole sweep; none for a scheduler's slice (`--task`).
+    let bar = Bar::new();
+    let progress: &dyn crate::progress::Progress = if a.task.is_none() { &bar } else { &Silent };
+    let o = exec::run_tasks(&plan, &dir, selection.as_deref(), a.jobs, progress)
+        .map_err(Failure::input)?;
+    println!(
+        "{}: {} task(s) selected: ran {}, skipped {} already done, {} run(s) failed; wall {:.2} s, task time {:.2} s",
+        dir.display(),
+        o.selected,
+        o.ran,
+        o.skipped,
+        o.run_failed.len(),
+        o.wall_seconds,
+        o.task_seconds
+    );
+    if !o.run_failed.is_empty() {
+        println!(
+            "runs that failed (recorded with ok = 0, see tasks/NNNNN.json for why): {}",
+            collect::list(&o.run_failed)
+        );
+    }
+    if o.interrupted {
+        return Err(Failure {
+            code: 130,
+            message: format!(
+                "interrupted: {} task(s) not finished; run the same command again to continue (finished tasks are kept)",
+                o.not_written.len()
+            ),
+        });
+    }
+    if !o.not_written.is_empty() {
+        let l: Vec<String> = o
+            .not_written
+            .iter()
+            .map(|(t, e)| format!("task {t}: {e}"))
+            .collect();
+        return Err(Failure::run(l.join("\n")));
+    }
+    if a.task.is_none() {
+        let (_, paths) = collect::collect(&dir).map_err(Failure::run)?;
+        println!(
+            "collected {}",
+            paths
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    Ok(())
+}
+
+fn cmd_submit(a: SubmitArgs) -> Result<(), Failure> {
+    if !a.slurm {
+        return Err(Failure::input(
+            "sweep submit needs a backend: pass --slurm (the only one)",
+        ));
+    }
+    let plan = load_plan(&a.spec).map_err(Failure::input)?;
+    let dir = out_dir(&plan, &a.spec, &a.out);
+    let o = slurm::Options {
+        partition: a.partition,
+        time: a.time,
+        array_max: a.array_max,
+        tasks_per_job: a.tasks_per_job,
+        wait: a.wait,
+        wait_timeout: a.wait_timeout,
+        retry_failed: a.retry_failed,
+        script_only: a.script_only,
+    };
+    let log = |text: &str| eprint!("{text}");
+    match slurm::submit(&plan, &dir, &o, &log) {
+        Ok(text) => {
+            print!("{text}");
+            Ok(())
+        }
+        Err(e) => Err(match e {
+            slurm::SubmitError::Directory(_)
+            | slurm::SubmitError::Busy { .. }
+            | slurm::SubmitError::SubmittedBefore { .. } => Failure::input(e),
+            slurm::SubmitError::Collect(_)
+            | slurm::SubmitError::Slurm(_)
+            | slurm::SubmitError::Write(_)
+            | slurm::SubmitError::TasksFailed { .. } => Failure::run(e),
+        }),
+    }
+}
