@@ -22,6 +22,8 @@ pub use methods::methods_table;
 pub use progress::progress_bar;
 pub use run::{load_config, run_report, MethodArgs, RunArgs};
 
+// The whole command line. (No doc comment: clap would print it in `--help`.)
+#[allow(missing_docs)]
 #[derive(Parser)]
 #[command(
     name = "granchain",
@@ -33,6 +35,8 @@ pub struct Cli {
     pub command: Command,
 }
 
+// The commands, each documented by its `--help` line.
+#[allow(missing_docs)]
 #[derive(Subcommand)]
 pub enum Command {
     /// Run one chain from a TOML config and write summary.json, peaks.csv and friends.

@@ -309,7 +309,7 @@ pub fn run_suite(opts: &Options, progress: &dyn Progress) -> Result<SuiteReport,
                     StoredFile::path(&a.references, name).display(),
                     c.name
                 )),
-                Err(e) => Err(e),
+                Err(e) => Err(e.to_string()),
             },
         );
     }
@@ -449,7 +449,7 @@ fn run_job(j: &Job, ci: usize) -> Vec<Outcome> {
 fn literal_or_theory(check: &case::Check, ctx: &Ctx) -> Result<Value, String> {
     match (&check.spec.reference.value, &check.spec.reference.theory) {
         (Some(v), _) => Ok(Value::Scalar(*v)),
-        (None, Some(t)) => reference::theory(t, ctx),
+        (None, Some(t)) => reference::theory(t, ctx).map_err(|e| e.to_string()),
         _ => Err("no reference".into()),
     }
 }

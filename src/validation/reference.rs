@@ -52,6 +52,37 @@ impl Default for Aux {
     }
 }
 
+/// Why a reference could not be had: an unknown or inapplicable theory function, or a
+/// stored reference that cannot be read.
+#[derive(Debug, Clone, thiserror::Error, PartialEq)]
+pub enum ReferenceError {
+    /// `reference.theory` names no registered function.
+    #[error("unknown theory `{0}`")]
+    UnknownTheory(String),
+    /// A two-body theory on a chain of fewer than two beads.
+    #[error("needs two beads")]
+    NeedsTwoBeads,
+    /// A wave theory without the measured wave it is evaluated at.
+    #[error("needs a soliton observable (peak velocity, spacing, mass, stiffness)")]
+    NeedsWave,
+    /// A theory function paired with an observable it does not compare with.
+    #[error("{theory} compares with {observable}")]
+    WrongObservable {
+        /// The theory function.
+        theory: &'static str,
+        /// The observable it compares with.
+        observable: &'static str,
+    },
+    /// A stored reference file that cannot be read or parsed.
+    #[error("{}: {message}", .path.display())]
+    Stored {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The I/O or parse error.
+        message: String,
+    },
+}
+
 /// Everything a theory function may use.
 pub struct Ctx<'a> {
     pub chain: &'a Chain,
@@ -63,19 +94,17 @@ pub struct Ctx<'a> {
 }
 
 impl Ctx<'_> {
-    fn two_body(&self) -> Result<(f64, f64, f64), String> {
+    fn two_body(&self) -> Result<(f64, f64, f64), ReferenceError> {
         let c = self.chain;
         if c.len() < 2 {
-            return Err("needs two beads".into());
+            return Err(ReferenceError::NeedsTwoBeads);
         }
         Ok((c.mass[0], c.mass[1], c.stiffness[0]))
     }
-    fn wave(&self) -> Result<Aux, String> {
+    fn wave(&self) -> Result<Aux, ReferenceError> {
         let a = self.aux;
         if [a.v_m, a.a, a.m, a.k].iter().any(|x| !x.is_finite()) {
-            return Err(
-                "needs a soliton observable (peak velocity, spacing, mass, stiffness)".into(),
-            );
+            return Err(ReferenceError::NeedsWave);
         }
         Ok(a)
     }
@@ -86,7 +115,7 @@ pub struct TheoryFn {
     pub name: &'static str,
     /// What it computes and where it comes from.
     pub doc: &'static str,
-    pub f: fn(&Ctx) -> Result<Value, String>,
+    pub f: fn(&Ctx) -> Result<Value, ReferenceError>,
 }
 
 use Value::Scalar;
@@ -95,27 +124,27 @@ use Value::Scalar;
 pub static THEORY: &[TheoryFn] = &[
     TheoryFn {
         name: "two_body.velocity_ratio",
-        doc: "2/(1+s), s = m2/m1 (physics.md 3)",
+        doc: "2/(1+s), s = m2/m1 (docs/model.md, two-body collision)",
         f: |c| c.two_body().map(|(m1, m2, _)| Scalar(two_body::velocity_ratio(m2 / m1))),
     },
     TheoryFn {
         name: "two_body.rebound_ratio",
-        doc: "(1-s)/(1+s), s = m2/m1 (physics.md 3)",
+        doc: "(1-s)/(1+s), s = m2/m1 (docs/model.md, two-body collision)",
         f: |c| c.two_body().map(|(m1, m2, _)| Scalar(two_body::rebound_ratio(m2 / m1))),
     },
     TheoryFn {
         name: "two_body.contact_duration",
-        doc: "t_c = 2I (5 mu v^2/(4k))^{2/5} / v (physics.md 3)",
+        doc: "t_c = 2I (5 mu v^2/(4k))^{2/5} / v (docs/model.md, two-body collision)",
         f: |c| c.two_body().map(|(m1, m2, k)| Scalar(two_body::contact_duration(two_body::reduced_mass(m1, m2), k, c.v1))),
     },
     TheoryFn {
         name: "two_body.max_overlap",
-        doc: "delta_max = (5 mu v^2/(4k))^{2/5} (physics.md 3)",
+        doc: "delta_max = (5 mu v^2/(4k))^{2/5} (docs/model.md, two-body collision)",
         f: |c| c.two_body().map(|(m1, m2, k)| Scalar(two_body::max_overlap(two_body::reduced_mass(m1, m2), k, c.v1))),
     },
     TheoryFn {
         name: "nesterenko.speed_from_peak_velocity",
-        doc: "V_s = (4/5)^{2/5} c^{4/5} v_m^{1/5}, c^2 = k a^{5/2}/m, at the measured v_m (physics.md 4.1)",
+        doc: "V_s = (4/5)^{2/5} c^{4/5} v_m^{1/5}, c^2 = k a^{5/2}/m, at the measured v_m (docs/model.md, Nesterenko wave)",
         f: |c| {
             let w = c.wave()?;
             Ok(Scalar(nesterenko::speed_from_peak_velocity(nesterenko::c_from_chain(w.k, w.a, w.m), w.v_m)))
@@ -123,7 +152,7 @@ pub static THEORY: &[TheoryFn] = &[
     },
     TheoryFn {
         name: "nesterenko.speed_from_peak_force",
-        doc: "V_s = (2/sqrt 5) k^{1/3} a m^{-1/2} F_m^{1/6}, F_m = k delta_m^{3/2} measured (physics.md 4.1)",
+        doc: "V_s = (2/sqrt 5) k^{1/3} a m^{-1/2} F_m^{1/6}, F_m = k delta_m^{3/2} measured (docs/model.md, Nesterenko wave)",
         f: |c| {
             let w = c.wave()?;
             let f_m = w.k * w.delta_m.powf(1.5);
@@ -132,22 +161,22 @@ pub static THEORY: &[TheoryFn] = &[
     },
     TheoryFn {
         name: "nesterenko.fwhm",
-        doc: "FWHM of the cos^4 profile, sqrt(10) acos(2^{-1/4}) = 1.808 particles (physics.md 4.1)",
+        doc: "FWHM of the cos^4 profile, sqrt(10) acos(2^{-1/4}) = 1.808 particles (docs/model.md, Nesterenko wave)",
         f: |_| Ok(Scalar(nesterenko::fwhm())),
     },
     TheoryFn {
         name: "nesterenko.velocity_exponent",
-        doc: "V_s ~ v_m^{1/5} (physics.md 4.1; exact by the scaling of physics.md 7)",
+        doc: "V_s ~ v_m^{1/5} (docs/model.md, Nesterenko wave; exact by the scale invariance of docs/model.md)",
         f: |_| Ok(Scalar(nesterenko::VELOCITY_EXPONENT)),
     },
     TheoryFn {
         name: "nesterenko.velocity_overlap_ratio",
-        doc: "v_m / (nu_s delta_m) = 1 in the long-wave theory (physics.md 4.1)",
+        doc: "v_m / (nu_s delta_m) = 1 in the long-wave theory (docs/model.md, Nesterenko wave)",
         f: |_| Ok(Scalar(nesterenko::VELOCITY_OVERLAP_RATIO)),
     },
     TheoryFn {
         name: "discrete.speed_from_peak_velocity",
-        doc: "exact discrete wave: nu_s = 0.907470 (k/m)^{2/5} v_m^{1/5}, times a (physics.md 4.2)",
+        doc: "exact discrete wave: nu_s = 0.907470 (k/m)^{2/5} v_m^{1/5}, times a (docs/model.md, exact discrete solitary wave)",
         f: |c| {
             let w = c.wave()?;
             Ok(Scalar(nesterenko::discrete::speed_from_peak_velocity(w.k, w.a, w.m, w.v_m)))
@@ -155,7 +184,7 @@ pub static THEORY: &[TheoryFn] = &[
     },
     TheoryFn {
         name: "discrete.speed_from_peak_overlap",
-        doc: "exact discrete wave: nu_s = 0.905516 (k/m)^{1/2} delta_m^{1/4}, times a (physics.md 4.2)",
+        doc: "exact discrete wave: nu_s = 0.905516 (k/m)^{1/2} delta_m^{1/4}, times a (docs/model.md, exact discrete solitary wave)",
         f: |c| {
             let w = c.wave()?;
             Ok(Scalar(nesterenko::discrete::speed_from_peak_overlap(w.k, w.a, w.m, w.delta_m)))
@@ -163,26 +192,31 @@ pub static THEORY: &[TheoryFn] = &[
     },
     TheoryFn {
         name: "discrete.velocity_overlap_ratio",
-        doc: "exact discrete wave: v_m / (nu_s delta_m) = 1.09250 (physics.md 4.2)",
+        doc: "exact discrete wave: v_m / (nu_s delta_m) = 1.09250 (docs/model.md, exact discrete solitary wave)",
         f: |_| Ok(Scalar(nesterenko::discrete::VELOCITY_OVERLAP_RATIO)),
     },
     TheoryFn {
         name: "discrete.velocity_fwhm",
-        doc: "exact discrete wave: velocity FWHM 1.58 particles (physics.md 4.2)",
+        doc: "exact discrete wave: velocity FWHM 1.58 particles (docs/model.md, exact discrete solitary wave)",
         f: |_| Ok(Scalar(nesterenko::discrete::VELOCITY_FWHM)),
     },
     TheoryFn {
         name: "discrete.striker_amplitude",
-        doc: "peak velocity of the wave an equal-mass striker launches, 0.6816315 v1 (physics.md 4.3)",
+        doc: "peak velocity of the wave an equal-mass striker launches, 0.6816315 v1 (docs/model.md, equal-mass striker)",
         f: |_| Ok(Scalar(nesterenko::discrete::STRIKER_AMPLITUDE)),
     },
     TheoryFn {
         name: "bca.peak_velocities",
-        doc: "BCA peak of each bead of the range, v_{k+1} = 2 v_k/(1 + m_{k+1}/m_k) (physics.md 3.1)",
+        doc: "BCA peak of each bead of the range, v_{k+1} = 2 v_k/(1 + m_{k+1}/m_k) (docs/model.md, binary-collision approximation)",
         f: |c| {
             let (from, to) = match c.observable {
                 Observable::FirstPeakVelocities { from, to } => (*from, *to),
-                _ => return Err("bca.peak_velocities compares with first-peak-velocities".into()),
+                _ => {
+                    return Err(ReferenceError::WrongObservable {
+                        theory: "bca.peak_velocities",
+                        observable: "first-peak-velocities",
+                    })
+                }
             };
             let v = bca::peak_velocities(&c.chain.mass, c.v1);
             Ok(Value::Vector(v[from - 1..to].to_vec()))
@@ -190,7 +224,7 @@ pub static THEORY: &[TheoryFn] = &[
     },
     TheoryFn {
         name: "bca.jump_agreement",
-        doc: "the BCA's own jump signs agree with themselves: 1 (physics.md 3.1)",
+        doc: "the BCA's own jump signs agree with themselves: 1 (docs/model.md, binary-collision approximation)",
         f: |_| Ok(Scalar(1.0)),
     },
     TheoryFn {
@@ -201,11 +235,11 @@ pub static THEORY: &[TheoryFn] = &[
 ];
 
 /// Evaluate the theory function `name`.
-pub fn theory(name: &str, ctx: &Ctx) -> Result<Value, String> {
+pub fn theory(name: &str, ctx: &Ctx) -> Result<Value, ReferenceError> {
     let f = THEORY
         .iter()
         .find(|f| f.name == name)
-        .ok_or_else(|| format!("unknown theory `{name}`"))?;
+        .ok_or_else(|| ReferenceError::UnknownTheory(name.to_string()))?;
     (f.f)(ctx)
 }
 
@@ -248,14 +282,18 @@ impl StoredFile {
         dir.join(format!("{name}.json"))
     }
 
-    pub fn load(dir: &Path, name: &str) -> Result<Option<StoredFile>, String> {
+    pub fn load(dir: &Path, name: &str) -> Result<Option<StoredFile>, ReferenceError> {
         let p = Self::path(dir, name);
+        let stored = |message: String| ReferenceError::Stored {
+            path: p.clone(),
+            message,
+        };
         match std::fs::read_to_string(&p) {
             Ok(t) => serde_json::from_str(&t)
                 .map(Some)
-                .map_err(|e| format!("{}: {e}", p.display())),
+                .map_err(|e| stored(e.to_string())),
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
-            Err(e) => Err(format!("{}: {e}", p.display())),
+            Err(e) => Err(stored(e.to_string())),
         }
     }
 
