@@ -1,13 +1,14 @@
 //! A reduced reproduction of Huang et al. 2014 through the same code as
 //! `granchain reproduce huang2014`: fewer gammas, a shorter chain, a coarser step. It checks
-//! the verdict of every claim against the independent numerics of physics.md 5.1, the schema
+//! the verdict of every claim against an independent implementation of the paper's chain
+//! (separate code, same model; its numbers are quoted below), the schema
 //! of the data files, the self-checks of the report, and that the CSV files are byte-identical
 //! between a run on one thread and a run on two.
 //!
 //! Reductions and why they are safe:
-//! - gamma = 0.1, 0.2, ..., 1.0 (10 values; the grid of physics.md 5.1);
+//! - gamma = 0.1, 0.2, ..., 1.0 (10 values; the grid of the independent check);
 //! - N = 160, runs stopped when the leading peak passes bead 130; travel beads 50 and 100
-//!   (physics.md 5.1: at bead 100 the travel time already peaks at gamma = 0.6, and bead 100's
+//!   (in the independent check, at bead 100 the travel time already peaks at gamma = 0.6, and bead 100's
 //!   largest maximum happens with the front at bead 106 at the latest, well before 130);
 //! - dt = 4e-8 s, four times the paper's: velocity Verlet's error goes as dt^2, and the plan's
 //!   own halved-dt rerun (asserted below) shows arrival times and amplitudes move by less than
@@ -17,7 +18,9 @@
 //! Cost: two reproductions of ~3 s of single-core work each in release.
 
 use granchain::config::Config;
+use granchain::progress::Silent;
 use granchain::reproduce::huang2014::{reproduce, Plan};
+use granchain::reproduce::{ReproduceError, ReproduceOptions, PAPERS};
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -56,10 +59,10 @@ fn reduced_reproduction_verdicts_schema_and_determinism() {
     let plan = reduced_plan();
     let d1 = tempfile::tempdir().unwrap();
     let d2 = tempfile::tempdir().unwrap();
-    let (claims, files) = reproduce(&plan, d1.path(), Some(1), false).unwrap();
+    let (claims, files) = reproduce(&plan, d1.path(), Some(1), &Silent).unwrap();
 
-    // Verdicts expected from physics.md 5.1 (independent code): every claim of the paper holds
-    // on the 0.1 grid except the reading 4c: the L->H speed near bead 32 is 554.9 m/s
+    // Verdicts expected from the independent implementation: every claim of the paper holds
+    // on the 0.1 grid except claim 4c (a stricter reading than the paper's own words): the L->H speed near bead 32 is 554.9 m/s
     // at gamma 0.5 but 567.0 m/s at 0.1, so the slow-down does not grow monotonically.
     let expected: BTreeMap<&str, bool> = [
         ("1a", true),
@@ -197,7 +200,7 @@ fn reduced_reproduction_verdicts_schema_and_determinism() {
     assert!(report.contains("does not agree"));
 
     // Determinism: a second run on two threads writes byte-identical CSV files.
-    let (_, files2) = reproduce(&plan, d2.path(), Some(2), false).unwrap();
+    let (_, files2) = reproduce(&plan, d2.path(), Some(2), &Silent).unwrap();
     assert_eq!(files, files2);
     for f in files.iter().filter(|f| f.ends_with(".csv")) {
         let a = std::fs::read(d1.path().join(f)).unwrap();
@@ -215,6 +218,57 @@ fn inconsistent_plan_is_refused() {
     let mut p = reduced_plan();
     p.profile_gammas = vec![1.0, 0.55];
     p.stop_bead = 90;
-    let e = reproduce(&p, Path::new("/nonexistent-granchain-test"), Some(1), false).unwrap_err();
+    let e = reproduce(
+        &p,
+        Path::new("/nonexistent-granchain-test"),
+        Some(1),
+        &Silent,
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("0.55") && e.contains("stop_bead"), "{e}");
+}
+
+/// The library entry point refuses bad input before running anything, with the command
+/// line's messages, and writes nothing.
+#[test]
+fn library_entry_point_refuses_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("never");
+    let with = |f: &dyn Fn(&mut ReproduceOptions)| {
+        let mut o = ReproduceOptions::new("huang2014");
+        o.out = out.clone();
+        f(&mut o);
+        granchain::reproduce::reproduce(&o, &Silent).unwrap_err()
+    };
+    let e = with(&|o| o.paper = "huang2015".into());
+    assert!(e.is_input());
+    assert_eq!(
+        e.to_string(),
+        "unknown paper \"huang2015\"; did you mean `huang2014`? known: huang2014"
+    );
+    let e = with(&|o| o.jobs = Some(0));
+    assert!(matches!(e, ReproduceError::ZeroJobs), "{e}");
+    let e = with(&|o| o.dt = Some(0.0));
+    assert!(e.is_input());
+    assert_eq!(
+        e.to_string(),
+        "integrator.dt = 0.0: must be finite and > 0 (s)"
+    );
+    let e = with(&|o| {
+        o.method = Some("rk45".into());
+        o.rtol = Some(0.0);
+    });
+    let text = e.to_string();
+    assert!(
+        text.starts_with("integrator.method = \"rk45\": unknown method; did you mean `rk4`?")
+            && text.ends_with("\nintegrator.rtol = 0: must lie in (0, 1)"),
+        "{text}"
+    );
+    assert!(!out.exists(), "wrote {}", out.display());
+    // Every registered paper has a distinct name and a citation.
+    for (i, p) in PAPERS.iter().enumerate() {
+        assert!(!p.title.is_empty() && !p.citation.is_empty(), "{}", p.name);
+        assert!(PAPERS[..i].iter().all(|q| q.name != p.name), "{}", p.name);
+    }
 }

@@ -1,26 +1,25 @@
 //! Closed-form and numerically exact results the validation suite compares runs against.
 //!
-//! Every function cites its source; section numbers refer to
-//! `shared/reference/physics.md` (the project's physics reference), which in turn cites the
-//! literature. Nothing here integrates anything: these are the *references*, independent of
-//! the integrators they judge.
+//! Every function cites its source in the literature; the formulas and derived constants are
+//! written out in docs/model.md. Nothing here integrates anything: these are the
+//! *references*, independent of the integrators they judge.
 //!
-//! - [`two_body`]: the exact two-body Hertz collision (physics.md 3).
-//! - [`bca`]: the binary-collision approximation of Lindenberg and co-workers (physics.md 3.1).
+//! - [`two_body`]: the exact two-body Hertz collision.
+//! - [`bca`]: the binary-collision approximation of Lindenberg and co-workers.
 //! - [`nesterenko`]: Nesterenko's long-wave solitary wave and the constants of the exact
-//!   discrete wave (physics.md 4.1-4.4).
+//!   discrete wave.
 
 pub mod bca;
 pub mod nesterenko;
 pub mod two_body;
 
-/// Natural time of a Hertz chain, `T0 = (m/k)^{2/5} v^{-1/5}` (physics.md 7): every time of
+/// Natural time of a Hertz chain, `T0 = (m/k)^{2/5} v^{-1/5}` (docs/model.md): every time of
 /// the struck chain is a pure number times T0.
 pub fn natural_time(m: f64, k: f64, v: f64) -> f64 {
     (m / k).powf(0.4) * v.abs().powf(-0.2)
 }
 
-/// Natural length `L0 = v T0 = (m/k)^{2/5} v^{4/5}` (physics.md 7).
+/// Natural length `L0 = v T0 = (m/k)^{2/5} v^{4/5}` (docs/model.md).
 pub fn natural_length(m: f64, k: f64, v: f64) -> f64 {
     v.abs() * natural_time(m, k, v)
 }
@@ -29,14 +28,14 @@ pub fn natural_length(m: f64, k: f64, v: f64) -> f64 {
 mod tests {
     use super::*;
 
-    /// physics.md 1.3 and 7: T0 = 6.395322e-5 s for the paper's heavy bead at 1 m/s.
+    /// docs/model.md: T0 = 6.395322e-5 s for the paper's heavy bead at 1 m/s.
     #[test]
     fn paper_natural_scales() {
         let (m, k) = (0.5170538, 1.580810e10);
         let t0 = natural_time(m, k, 1.0);
         // m and k are given to 7 digits; T0 ~ (m/k)^0.4 inherits ~4e-7 relative.
         assert!((t0 / 6.395322e-5 - 1.0).abs() < 1e-6, "T0 = {t0}");
-        // Exact powers of two (physics.md 7): v = 32 halves T0 and multiplies L0 by 16.
+        // Exact powers of two (docs/model.md): v = 32 halves T0 and multiplies L0 by 16.
         assert!((natural_time(m, k, 32.0) / t0 - 0.5).abs() < 1e-15);
         assert!((natural_length(m, k, 32.0) / natural_length(m, k, 1.0) - 16.0).abs() < 1e-13);
     }

@@ -1,4 +1,4 @@
-//! The solitary wave of the monodisperse Hertz chain without precompression (physics.md 4).
+//! The solitary wave of the monodisperse Hertz chain without precompression (docs/model.md).
 //!
 //! Long-wave theory: V. F. Nesterenko, J. Appl. Mech. Tech. Phys. 24, 733 (1983) and
 //! *Dynamics of Heterogeneous Materials* (Springer 2001), ch. 1; the force form as printed by
@@ -6,54 +6,54 @@
 //! `a = 2R`, strain `xi = -du/dx`, material constant `c^2 = k a^{5/2} / m`.
 //!
 //! The exact discrete wave (module [`discrete`]) is a one-parameter family whose
-//! dimensionless ratios are pure numbers (physics.md 4.2, 7).
+//! dimensionless ratios are pure numbers (docs/model.md).
 
 use std::f64::consts::PI;
 
-/// `c = sqrt(k a^{5/2} / m)`, m/s (physics.md 4.1): a material constant, not a sound speed.
+/// `c = sqrt(k a^{5/2} / m)`, m/s (docs/model.md): a material constant, not a sound speed.
 pub fn c_from_chain(k: f64, a: f64, m: f64) -> f64 {
     (k * a.powf(2.5) / m).sqrt()
 }
 
-/// `c = sqrt(2E / (pi rho (1 - nu^2)))`, m/s (physics.md 4.1; equal to [`c_from_chain`] for
+/// `c = sqrt(2E / (pi rho (1 - nu^2)))`, m/s (docs/model.md; equal to [`c_from_chain`] for
 /// same-material spheres).
 pub fn c_from_material(youngs_modulus: f64, poisson_ratio: f64, density: f64) -> f64 {
     (2.0 * youngs_modulus / (PI * density * (1.0 - poisson_ratio * poisson_ratio))).sqrt()
 }
 
-/// Speed from the peak strain, `V_s = (2/sqrt 5) c xi_m^{1/4}` (physics.md 4.1).
+/// Speed from the peak strain, `V_s = (2/sqrt 5) c xi_m^{1/4}` (docs/model.md).
 pub fn speed_from_peak_strain(c: f64, xi_m: f64) -> f64 {
     2.0 / 5f64.sqrt() * c * xi_m.powf(0.25)
 }
 
-/// Peak strain of the wave of speed `v_s`, `xi_m = (5 V_s^2 / (4 c^2))^2` (physics.md 4.1).
+/// Peak strain of the wave of speed `v_s`, `xi_m = (5 V_s^2 / (4 c^2))^2` (docs/model.md).
 pub fn peak_strain_from_speed(c: f64, v_s: f64) -> f64 {
     let r = 5.0 * v_s * v_s / (4.0 * c * c);
     r * r
 }
 
 /// Speed from the peak particle velocity, `V_s = (4/5)^{2/5} c^{4/5} v_m^{1/5}`
-/// (physics.md 4.1, using `v_m = V_s xi_m`).
+/// (docs/model.md, using `v_m = V_s xi_m`).
 pub fn speed_from_peak_velocity(c: f64, v_m: f64) -> f64 {
     0.8f64.powf(0.4) * c.powf(0.8) * v_m.powf(0.2)
 }
 
 /// Speed from the peak contact force, `V_s = (2/sqrt 5) k^{1/3} a m^{-1/2} F_m^{1/6}`
-/// (physics.md 4.1; Daraio et al. 2006 print it as `0.6802 (2E/(a rho^{3/2}(1-nu^2)))^{1/3}
+/// (docs/model.md; Daraio et al. 2006 print it as `0.6802 (2E/(a rho^{3/2}(1-nu^2)))^{1/3}
 /// F_m^{1/6}`).
 pub fn speed_from_peak_force(k: f64, a: f64, m: f64, f_m: f64) -> f64 {
     2.0 / 5f64.sqrt() * k.powf(1.0 / 3.0) * a / m.sqrt() * f_m.powf(1.0 / 6.0)
 }
 
-/// Exponent of `V_s ~ v_m^{1/5}` (physics.md 4.1, exact for the discrete chain too by the
-/// scaling of physics.md 7).
+/// Exponent of `V_s ~ v_m^{1/5}` (docs/model.md; exact for the discrete chain too, by the
+/// chain's scale invariance).
 pub const VELOCITY_EXPONENT: f64 = 0.2;
 
-/// Exponent of `V_s ~ F_m^{1/6}` (physics.md 4.1).
+/// Exponent of `V_s ~ F_m^{1/6}` (docs/model.md).
 pub const FORCE_EXPONENT: f64 = 1.0 / 6.0;
 
 /// Strain profile `xi(s) = xi_m cos^4(sqrt(10) s / (5a))` for `|s| <= 5 pi a/(2 sqrt 10)`,
-/// zero outside (physics.md 4.1); `s = x - V_s t`.
+/// zero outside (docs/model.md); `s = x - V_s t`.
 pub fn strain_profile(s: f64, a: f64, xi_m: f64) -> f64 {
     let half = 0.5 * support_width() * a;
     if s.abs() > half {
@@ -63,25 +63,25 @@ pub fn strain_profile(s: f64, a: f64, xi_m: f64) -> f64 {
     xi_m * c * c * c * c
 }
 
-/// Width of the compact support in units of a: `5 pi / sqrt 10 = 4.967` (physics.md 4.1,
+/// Width of the compact support in units of a: `5 pi / sqrt 10 = 4.967` (docs/model.md,
 /// the "about five particle diameters" of the paper).
 pub fn support_width() -> f64 {
     5.0 * PI / 10f64.sqrt()
 }
 
 /// Full width at half maximum of the cos^4 profile in units of a:
-/// `sqrt(10) acos(2^{-1/4}) = 1.808` (physics.md 4.1). The velocity and strain profiles are
+/// `sqrt(10) acos(2^{-1/4}) = 1.808` (docs/model.md). The velocity and strain profiles are
 /// the same cos^4 (`v = V_s xi`).
 pub fn fwhm() -> f64 {
     10f64.sqrt() * 2f64.powf(-0.25).acos()
 }
 
 /// `v_m / (nu_s delta_m) = 1` in the long-wave theory (the continuum relation `v = V xi`),
-/// against 1.09250 for the exact wave (physics.md 4.1, 4.2).
+/// against 1.09250 for the exact wave (docs/model.md).
 pub const VELOCITY_OVERLAP_RATIO: f64 = 1.0;
 
-/// Constants of the exact discrete solitary wave (physics.md 4.2 and 4.3, from the reference
-/// author's own velocity-Verlet numerics, N = 700, dt = 1e-3 and 5e-4 T0 agreeing to 8
+/// Constants of the exact discrete solitary wave (docs/model.md; computed with
+/// velocity Verlet on a chain of N = 700, dt = 1e-3 and 5e-4 T0 agreeing to 8
 /// digits; see also Chatterjee PRE 59, 5912 (1999), Ahnert and Pikovsky PRE 79, 026209
 /// (2009), English and Pego Proc. AMS 133, 1763 (2005)). `nu_s` is the speed in particles
 /// per unit time.
@@ -104,14 +104,14 @@ pub mod discrete {
     pub const ENERGY: f64 = 1.0693;
     /// Wave momentum `P_sw / (m v_m)`.
     pub const MOMENTUM: f64 = 1.6700;
-    /// Peak velocity of the wave a striker of equal mass launches, `v_m / v1` (physics.md
+    /// Peak velocity of the wave a striker of equal mass launches, `v_m / v1` (docs/model.md;
     /// 4.3), independent of v1, E, R and rho by scaling.
     pub const STRIKER_AMPLITUDE: f64 = 0.6816315;
-    /// Time between neighbouring peaks of that wave, in T0 (physics.md 7).
+    /// Time between neighbouring peaks of that wave, in T0 (docs/model.md).
     pub const PEAK_SPACING_T0: f64 = 1.189756;
-    /// Its peak overlap in L0 (physics.md 7).
+    /// Its peak overlap in L0 (docs/model.md).
     pub const PEAK_OVERLAP_L0: f64 = 0.742309;
-    /// Its peak force in F0 (physics.md 7).
+    /// Its peak force in F0 (docs/model.md).
     pub const PEAK_FORCE_F0: f64 = 0.639554;
 
     /// Exact-wave speed in m/s for peak velocity `v_m`: `a * 0.907470 (k/m)^{2/5} v_m^{1/5}`.
@@ -137,7 +137,7 @@ mod tests {
     const K: f64 = 1.580810e10;
     const A: f64 = 0.05;
 
-    /// physics.md 4.1: c = 4134.13 m/s, both forms (inputs to 7 digits: tolerance 2e-6).
+    /// docs/model.md: c = 4134.13 m/s, both forms (inputs to 7 digits: tolerance 2e-6).
     #[test]
     fn material_constant() {
         let c1 = c_from_material(E, NU, RHO);
@@ -146,7 +146,7 @@ mod tests {
         assert!((c2 / c1 - 1.0).abs() < 2e-6, "{c2} vs {c1}");
     }
 
-    /// physics.md 4.1 and 4.4: the printed coefficients and speeds. 662.30 m/s at
+    /// docs/model.md: the printed coefficients and speeds. 662.30 m/s at
     /// v_m = 0.6816 m/s, 715.06 m/s at 1 m/s, 649.08 m/s at F_m = 5170.7 N. Numbers print
     /// 5 digits: tolerance 2e-5 relative.
     #[test]
@@ -178,7 +178,7 @@ mod tests {
         assert!((speed_from_peak_force(K, A, M, f) / vs - 1.0).abs() < 1e-13);
     }
 
-    /// physics.md 4.1: support 4.967 a, FWHM 1.808 a; the profile is cos^4 with its peak at
+    /// docs/model.md: support 4.967 a, FWHM 1.808 a; the profile is cos^4 with its peak at
     /// s = 0, half maximum at s = FWHM/2, zero at the support edge.
     #[test]
     fn profile_and_width() {
@@ -190,7 +190,7 @@ mod tests {
         assert_eq!(strain_profile(2.6 * A, A, 1.0), 0.0);
     }
 
-    /// physics.md 4.2 ratio column and 4.4: the exact wave at v_m = 0.68163 m/s runs at
+    /// docs/model.md: the exact wave at v_m = 0.68163 m/s runs at
     /// 657.13 m/s; exact/long-wave = 0.99219 (same v_m) and 1.01240 (same delta_m).
     #[test]
     fn discrete_constants() {
