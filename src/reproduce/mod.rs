@@ -7,6 +7,8 @@
 //! A paper is one folder (e.g. [`huang2014`]) plus one line in [`PAPERS`]; [`reproduce`] looks
 //! the name up and runs it.
 
+#![warn(missing_docs)]
+
 pub mod checks;
 pub mod claim;
 pub mod files;
@@ -291,6 +293,7 @@ pub struct ReproduceArgs {
     /// Output directory [default: reports/<paper>].
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    #[allow(missing_docs)]
     #[command(flatten)]
     pub method: MethodArgs,
     /// Number of worker threads [default: one per core].

@@ -9,6 +9,8 @@
 //! - [`nesterenko`]: Nesterenko's long-wave solitary wave and the constants of the exact
 //!   discrete wave.
 
+#![warn(missing_docs)]
+
 pub mod bca;
 pub mod nesterenko;
 pub mod two_body;

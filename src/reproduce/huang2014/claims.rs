@@ -1,4 +1,7 @@
-//! Every claim of the paper, each tested with a stated measure and criterion.
+//! Every claim of the paper, each tested with a stated measure and criterion, grouped as the
+//! paper makes them: the wave's shape and decay (Figs. 2-4), scattering against gamma
+//! (Fig. 4), pulse speeds (Fig. 5), travel times (Fig. 6) and the binary-collision
+//! approximation (Fig. 4).
 
 use super::measures::{argmax, behind_pulse, loss_per_100, mean, pulse_width, Analysis};
 use crate::reproduce::checks::{rel, same};
@@ -7,21 +10,54 @@ use crate::theory::bca;
 
 /// Test every claim of the paper on the analysed runs, in the paper's order.
 pub fn claims(a: &Analysis) -> Vec<Claim> {
+    let mut out = Claims(Vec::new());
+    wave_claims(a, &mut out);
+    scattering_claim(a, &mut out);
+    speed_claims(a, &mut out);
+    travel_time_claims(a, &mut out);
+    bca_claims(a, &mut out);
+    out.0
+}
+
+/// The claims tested so far.
+struct Claims(Vec<Claim>);
+
+impl Claims {
+    fn add(
+        &mut self,
+        id: &str,
+        figure: &str,
+        claim: &str,
+        test: String,
+        result: String,
+        agrees: bool,
+    ) {
+        self.0.push(Claim {
+            id: id.into(),
+            figure: figure.into(),
+            claim: claim.into(),
+            test,
+            result,
+            agrees,
+        })
+    }
+}
+
+/// The smallest gamma of Figs. 2 and 3 (the paper's 0.1).
+fn smallest_profile_gamma(a: &Analysis) -> f64 {
+    a.plan
+        .profile_gammas
+        .iter()
+        .cloned()
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Claims 1a-2c: one steady wave at gamma = 1; decay and secondary waves below; a wider wave
+/// at small gamma.
+fn wave_claims(a: &Analysis, out: &mut Claims) {
     let p = a.plan;
     let last = p.last_bead();
     let mono = a.at(1.0);
-    let mut out = Vec::new();
-    let mut push =
-        |id: &str, figure: &str, claim: &str, test: String, result: String, agrees: bool| {
-            out.push(Claim {
-                id: id.into(),
-                figure: figure.into(),
-                claim: claim.into(),
-                test,
-                result,
-                agrees,
-            })
-        };
     let snap_mid = p.snapshot_beads[p.snapshot_beads.len() / 2];
     let snap_last = *p.snapshot_beads.last().unwrap();
 
@@ -33,7 +69,7 @@ pub fn claims(a: &Analysis) -> Vec<Claim> {
             (m.0.min(x), m.1.max(x))
         });
     let spread = (hi - lo) / mean(amps.iter().cloned());
-    push(
+    out.add(
         "1a",
         "2, 4",
         "gamma = 1: one solitary wave whose amplitude stays constant",
@@ -47,7 +83,7 @@ pub fn claims(a: &Analysis) -> Vec<Claim> {
     // 1b: width about five beads.
     let w_mono = pulse_width(mono, snap_mid, 0.01);
     let fwhm_mono = pulse_width(mono, snap_mid, 0.5);
-    push(
+    out.add(
         "1b",
         "2(a)",
         "gamma = 1: the solitary wave is about 5 beads wide",
@@ -79,7 +115,7 @@ pub fn claims(a: &Analysis) -> Vec<Claim> {
         ok &= l > 1e-4;
         parts.push(format!("gamma {g}: {:.2} %", 100.0 * l));
     }
-    push(
+    out.add(
         "2a",
         "2, 4",
         "gamma < 1: the amplitude decays with distance (scattering is general)",
@@ -103,7 +139,7 @@ pub fn claims(a: &Analysis) -> Vec<Claim> {
             100.0 * b
         ));
     }
-    push(
+    out.add(
         "2b",
         "2(b), 2(c)",
         "gamma < 1: a leading solitary wave followed by several smaller secondary waves; beads keep moving after it has passed",
@@ -112,18 +148,14 @@ pub fn claims(a: &Analysis) -> Vec<Claim> {
         ok,
     );
     // 2c: wider at gamma = 0.1 (the smallest profile gamma).
-    let g_small = p
-        .profile_gammas
-        .iter()
-        .cloned()
-        .fold(f64::INFINITY, f64::min);
+    let g_small = smallest_profile_gamma(a);
     if g_small < 1.0 {
         let r = a.at(g_small);
         let (w, fwhm) = (
             pulse_width(r, snap_mid, 0.01),
             pulse_width(r, snap_mid, 0.5),
         );
-        push(
+        out.add(
             "2c",
             "2(c)",
             "small gamma (0.1): the wave is close to the monodisperse one but clearly wider",
@@ -132,13 +164,16 @@ pub fn claims(a: &Analysis) -> Vec<Claim> {
             fwhm / fwhm_mono > 1.1,
         );
     }
+}
 
+/// Claim 3: scattering is strongest at intermediate gamma.
+fn scattering_claim(a: &Analysis, out: &mut Claims) {
     // 3: scattering strongest at intermediate gamma.
     let losses = a.losses();
     let (g_max, l_max) = argmax(&losses);
     let (g_lo, l_lo) = losses[0];
     let (g_hi, l_hi) = *losses.last().unwrap();
-    push(
+    out.add(
         "3",
         "4",
         "scattering is weak at large and at small gamma and strongest at intermediate gamma",
@@ -146,7 +181,13 @@ pub fn claims(a: &Analysis) -> Vec<Claim> {
         format!("maximum {:.1} % at gamma {g_max}; {:.2} % at {g_lo}, {:.2} % at {g_hi}", 100.0 * l_max, 100.0 * l_lo, 100.0 * l_hi),
         (0.3..=0.8).contains(&g_max) && l_lo < 0.5 * l_max && l_hi < 0.5 * l_max,
     );
+}
 
+/// Claims 4a-4d: speed-up across heavy->light contacts, slow-down across light->heavy ones,
+/// how both change with gamma and with distance.
+fn speed_claims(a: &Analysis, out: &mut Claims) {
+    let p = a.plan;
+    let mono = a.at(1.0);
     // 4: speeds.
     let near = p.near_pairs;
     let far = a.far_pairs();
@@ -168,7 +209,7 @@ pub fn claims(a: &Analysis) -> Vec<Claim> {
             "gamma {g}: H->L >= {hl_min:.1}, L->H <= {lh_max:.1}"
         ));
     }
-    push(
+    out.add(
         "4a",
         "5",
         "the pulse is faster than at gamma = 1 across heavy->light contacts (speed-up) and always slower across light->heavy ones (slow-down)",
@@ -194,7 +235,7 @@ pub fn claims(a: &Analysis) -> Vec<Claim> {
             .join(", ")
     };
     let diff: Vec<f64> = hl.iter().zip(&lh).map(|(h, l)| h - l).collect();
-    push(
+    out.add(
         "4b",
         "5",
         "the speed-up grows as gamma falls, and so does the difference between H->L and L->H speeds",
@@ -202,7 +243,7 @@ pub fn claims(a: &Analysis) -> Vec<Claim> {
         format!("H->L (m/s) {}; difference {}", list(&hl), list(&diff)),
         hl.windows(2).all(|w| w[1] > w[0]) && diff.windows(2).all(|w| w[1] > w[0]),
     );
-    push(
+    out.add(
         "4c",
         "5",
         "(the issue's reading) the slow-down at L->H contacts grows as gamma falls; the paper itself only says that the speed difference grows",
@@ -221,7 +262,7 @@ pub fn claims(a: &Analysis) -> Vec<Claim> {
             "gamma {g}: H->L {hn:.1} -> {hf:.1}, L->H {ln:.1} -> {lf:.1}"
         ));
     }
-    push(
+    out.add(
         "4d",
         "5",
         "both speeds decay with distance because of scattering",
@@ -229,7 +270,11 @@ pub fn claims(a: &Analysis) -> Vec<Claim> {
         format!("{} m/s", parts.join("; ")),
         ok,
     );
+}
 
+/// Claims 5 and 6: travel times over a short and over long distances.
+fn travel_time_claims(a: &Analysis, out: &mut Claims) {
+    let p = a.plan;
     // 5, 6: travel times.
     let short = p.travel_beads[0];
     let t_short: Vec<(f64, f64)> = a.main.iter().map(|r| (r.gamma, r.t(short))).collect();
@@ -260,7 +305,7 @@ pub fn claims(a: &Analysis) -> Vec<Claim> {
         .filter(|(g, _)| ((g * 10.0).round() - g * 10.0).abs() < 1e-9)
         .collect();
     let drops_c = coarse.windows(2).filter(|w| w[1].1 <= w[0].1).count();
-    push(
+    out.add(
         "5",
         "6",
         &format!("over a short distance (bead {short}) the travel time rises with gamma"),
@@ -289,7 +334,7 @@ pub fn claims(a: &Analysis) -> Vec<Claim> {
             1e3 * t2
         ));
     }
-    push(
+    out.add(
         "6",
         "6",
         &format!(
@@ -304,7 +349,14 @@ pub fn claims(a: &Analysis) -> Vec<Claim> {
         parts.join("; "),
         ok,
     );
+}
 
+/// Claims 7a and 7b: Fig. 4 against the binary-collision approximation.
+fn bca_claims(a: &Analysis, out: &mut Claims) {
+    let p = a.plan;
+    let last = p.last_bead();
+    let mono = a.at(1.0);
+    let (near, far) = (p.near_pairs, a.far_pairs());
     // 7: Fig. 4 against the binary-collision approximation.
     let mut ok = true;
     let mut parts = Vec::new();
@@ -325,7 +377,7 @@ pub fn claims(a: &Analysis) -> Vec<Claim> {
         ok &= up == n && down == n;
         parts.push(format!("gamma {g}: light above the heavy before it {up}/{n}, heavy below the light before it {down}/{n}; light/heavy ratio {ratio:.3} (BCA {:.3})", bca::alternating_up_factor(g)));
     }
-    push(
+    out.add(
         "7a",
         "4(a), 4(b)",
         "gamma = 0.8 and 0.5: like the binary-collision approximation, a light bead peaks above the heavy bead before it and a heavy bead below the light bead before it",
@@ -333,7 +385,7 @@ pub fn claims(a: &Analysis) -> Vec<Claim> {
         parts.join("; "),
         ok,
     );
-    let g = g_small;
+    let g = smallest_profile_gamma(a);
     if g < 0.5 {
         let r = a.at(g);
         let v2 = r.v(2);
@@ -345,7 +397,7 @@ pub fn claims(a: &Analysis) -> Vec<Claim> {
             .map(|j| rel(r.v(j), mono.v(j)))
             .fold(0.0f64, f64::max);
         let bca_far = bca::alternating_peaks(g, last, r.v(1))[last - 2];
-        push(
+        out.add(
             "7b",
             "4(c)",
             "gamma = 0.1: the speed-up shows only at the start (bead 2 above bead 1); then heavy beads always peak above light ones, close to the monodisperse amplitude, unlike the BCA",
@@ -354,5 +406,4 @@ pub fn claims(a: &Analysis) -> Vec<Claim> {
             v2 > r.v(1) && heavy_above && dev < 0.05,
         );
     }
-    out
 }

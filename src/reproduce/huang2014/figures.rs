@@ -27,12 +27,28 @@ const SHAPES: [Marker; 4] = [
 
 /// Write every figure with its CSV, and scattering.csv.
 pub fn write_figures(a: &Analysis, files: &mut Files) -> Result<(), ReproduceError> {
+    fig2_snapshots(a, files)?;
+    fig3_velocity_time(a, files)?;
+    fig4_peak_velocity(a, files)?;
+    fig5_speed(a, files)?;
+    fig6_travel_time(a, files)?;
+    scattering(a, files)?;
+    Ok(())
+}
+
+/// Heavy (odd) or light (even) bead.
+fn kind(j: usize) -> &'static str {
+    if j % 2 == 1 {
+        "heavy"
+    } else {
+        "light"
+    }
+}
+
+/// Fig. 2: the velocity of every bead at the instants the leading peak reaches the snapshot beads.
+fn fig2_snapshots(a: &Analysis, files: &mut Files) -> Result<(), ReproduceError> {
     let p = a.plan;
     let last = p.last_bead();
-    let mono = a.at(1.0);
-    let kind = |j: usize| if j % 2 == 1 { "heavy" } else { "light" };
-
-    // Fig. 2: snapshots.
     let mut rows = Vec::new();
     let mut panels = Vec::new();
     for &g in &p.profile_gammas {
@@ -81,8 +97,12 @@ pub fn write_figures(a: &Analysis, files: &mut Files) -> Result<(), ReproduceErr
         columns: 1,
         panel_size: (900, 380),
     })?;
+    Ok(())
+}
 
-    // Fig. 3: velocity against time.
+/// Fig. 3: velocity against time of the snapshot beads.
+fn fig3_velocity_time(a: &Analysis, files: &mut Files) -> Result<(), ReproduceError> {
+    let p = a.plan;
     let mut rows: Vec<Vec<f64>> = Vec::new();
     let mut panels = Vec::new();
     for &g in &p.profile_gammas {
@@ -134,8 +154,14 @@ pub fn write_figures(a: &Analysis, files: &mut Files) -> Result<(), ReproduceErr
         columns: 1,
         panel_size: (900, 380),
     })?;
+    Ok(())
+}
 
-    // Fig. 4: peak velocity per bead with the BCA.
+/// Fig. 4: the amplitude of every bead, with the largest peaks and the BCA.
+fn fig4_peak_velocity(a: &Analysis, files: &mut Files) -> Result<(), ReproduceError> {
+    let p = a.plan;
+    let last = p.last_bead();
+    let mono = a.at(1.0);
     let mut rows = Vec::new();
     let mut panels = Vec::new();
     let mono_pts: Vec<(f64, f64)> = (1..=last).map(|j| (j as f64, mono.v(j))).collect();
@@ -245,8 +271,14 @@ pub fn write_figures(a: &Analysis, files: &mut Files) -> Result<(), ReproduceErr
         columns: 1,
         panel_size: (900, 380),
     })?;
+    Ok(())
+}
 
-    // Fig. 5: speeds.
+/// Fig. 5: the pulse speed across every pair.
+fn fig5_speed(a: &Analysis, files: &mut Files) -> Result<(), ReproduceError> {
+    let p = a.plan;
+    let last = p.last_bead();
+    let mono = a.at(1.0);
     let mut rows = Vec::new();
     let mut panels = Vec::new();
     for &g in p.peak_gammas.iter().chain(std::iter::once(&1.0)) {
@@ -337,8 +369,13 @@ pub fn write_figures(a: &Analysis, files: &mut Files) -> Result<(), ReproduceErr
         columns: 1,
         panel_size: (900, 380),
     })?;
+    Ok(())
+}
 
-    // Fig. 6: travel times.
+/// Fig. 6: travel times against gamma.
+fn fig6_travel_time(a: &Analysis, files: &mut Files) -> Result<(), ReproduceError> {
+    let p = a.plan;
+    let last = p.last_bead();
     let mut rows = Vec::new();
     for r in &a.main {
         for &b in &p.travel_beads {
@@ -397,8 +434,12 @@ pub fn write_figures(a: &Analysis, files: &mut Files) -> Result<(), ReproduceErr
         panel_size: (900, 640),
     };
     files.figure(&fig6)?;
+    Ok(())
+}
 
-    // Scattering measure.
+/// scattering.csv: the amplitude loss per 100 beads for every gamma.
+fn scattering(a: &Analysis, files: &mut Files) -> Result<(), ReproduceError> {
+    let p = a.plan;
     let rows: Vec<(f64, f64, f64, f64)> = a
         .main
         .iter()

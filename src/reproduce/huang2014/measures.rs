@@ -80,9 +80,13 @@ pub fn argmax(xs: &[(f64, f64)]) -> (f64, f64) {
 
 /// Everything derived from the runs.
 pub struct Analysis<'a> {
+    /// The plan the runs came from.
     pub plan: &'a Plan,
+    /// The main runs, in the order of the plan's gammas.
     pub main: Vec<&'a RunResult>,
+    /// Bead radius R, m (pulse speeds are 2R / Delta t).
     pub radius: f64,
+    /// Every tested claim.
     pub claims: Vec<Claim>,
 }
 

@@ -26,8 +26,9 @@ pub struct Plan {
     pub peak_gammas: Vec<f64>,
     /// Beads (1-based) of the Fig. 2 snapshots and Fig. 3 time series.
     pub snapshot_beads: Vec<usize>,
-    /// Sampling interval and end of the Fig. 3 series, s.
+    /// Sampling interval of the Fig. 3 series, s.
     pub series_interval: f64,
+    /// End of the Fig. 3 series, s.
     pub series_end: f64,
     /// Beads of the travel-time figure (1-based); the first is the "short distance" of the
     /// paper's claim, the others the "long distances". The largest is the end of every
@@ -43,7 +44,9 @@ pub struct Plan {
     /// Boundary check: these gammas again with `check_beads` beads, stopped at
     /// `check_stop_bead`.
     pub check_beads: usize,
+    /// Boundary check: the bead past which its runs stop.
     pub check_stop_bead: usize,
+    /// Boundary check: the gammas rerun.
     pub check_gammas: Vec<f64>,
     /// Accuracy check: these gammas again with dt halved (rtol / 10 for adaptive methods).
     pub accuracy_gammas: Vec<f64>,
@@ -181,19 +184,33 @@ impl Job {
 /// What one run left behind (beads 1-based in every accessor).
 #[derive(Debug, Clone)]
 pub struct RunResult {
+    /// Which set of runs it belongs to.
     pub kind: Kind,
+    /// Mass ratio m_light / m_heavy.
     pub gamma: f64,
+    /// Chain length N.
     pub beads: usize,
+    /// The bead (1-based) past which the run stopped.
     pub stop_bead: usize,
+    /// Time step, s.
     pub dt: f64,
+    /// Accepted steps.
     pub steps: u64,
+    /// Force evaluations.
     pub force_evaluations: u64,
+    /// Time at the end of the run, s.
     pub end_time: f64,
+    /// Largest relative energy error over the run.
     pub energy_error: f64,
+    /// Largest relative momentum error over the run.
     pub momentum_error: f64,
+    /// First peak above threshold of every bead (0-based index).
     pub first: Vec<Option<Peak>>,
+    /// Largest velocity maximum of every bead (0-based index).
     pub largest: Vec<Option<Peak>>,
+    /// Snapshots of every velocity when the leading peak reached the snapshot beads.
     pub snapshots: Vec<Snapshot>,
+    /// Velocity against time of the series beads, if the run recorded them.
     pub series: Option<TimeSeries>,
 }
 
@@ -210,6 +227,7 @@ impl RunResult {
     pub fn t_largest(&self, j: usize) -> f64 {
         self.largest[j - 1].map_or(f64::NAN, |p| p.time)
     }
+    /// Velocity of the largest velocity maximum of bead `j`, m/s.
     pub fn v_largest(&self, j: usize) -> f64 {
         self.largest[j - 1].map_or(f64::NAN, |p| p.velocity)
     }
