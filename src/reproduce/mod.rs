@@ -12,7 +12,6 @@
 pub mod checks;
 pub mod claim;
 pub mod files;
-pub mod huang2014;
 pub mod runner;
 
 pub use claim::Claim;
@@ -38,9 +37,20 @@ pub struct Paper {
     pub run: fn(&ReproduceOptions, &dyn Progress) -> Result<Reproduced, ReproduceError>,
 }
 
-/// Every paper [`reproduce`] knows. A new paper is a folder under src/reproduce/ and one line
-/// here.
-pub static PAPERS: &[Paper] = &[huang2014::PAPER];
+/// Declares each paper's module (`src/reproduce/NAME/mod.rs`, which defines `PAPER`) and
+/// lists it in [`PAPERS`].
+macro_rules! papers {
+    ($($name:ident),* $(,)?) => {
+        $(pub mod $name;)*
+        /// Every paper [`reproduce`] knows, in registry order.
+        pub static PAPERS: &[Paper] = &[$($name::PAPER),*];
+    };
+}
+
+// The registry: a new paper is a folder src/reproduce/NAME/ and one line here.
+papers! {
+    huang2014,
+}
 
 /// What to reproduce, where, and how.
 #[derive(Debug, Clone, PartialEq)]
