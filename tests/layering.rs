@@ -17,10 +17,6 @@ use std::path::{Path, PathBuf};
 /// that remove those uses are merged. **The lead empties this list at merge**; a file listed
 /// here that no longer needs it makes the test fail, so the list cannot go stale.
 const KNOWN_CLI_USERS: &[&str] = &[
-    // The reproduction declares its own flags and returns `cli::Failure`; its restructuring
-    // moves those into src/cli/reproduce.rs.
-    "src/reproduce/mod.rs",
-    "src/reproduce/huang2014.rs",
     // `#[derive(clap::ValueEnum)]` on the study's observables; the command line now has its
     // own value enum (src/cli/study.rs), so the derive only needs deleting.
     "src/study/observables.rs",

@@ -45,34 +45,6 @@ impl MethodArgs {
             ic.atol = Some(x);
         }
     }
-
-    /// The overrides as `--set` strings. Only the reproduction still takes its method flags
-    /// this way (it builds its configs from text); every other command uses [`Self::apply`].
-    pub fn overrides(&self) -> Vec<String> {
-        let mut o = Vec::new();
-        if let Some(m) = &self.method {
-            o.push(format!("integrator.method=\"{m}\""));
-        }
-        // As TOML floats: `{:e}` writes NaN as `NaN`, which TOML spells `nan`, so that
-        // `--dt nan` is checked (and named) like `integrator.dt = nan` in a file.
-        let toml_float = |x: f64| {
-            if x.is_nan() {
-                "nan".to_string()
-            } else {
-                format!("{x:e}")
-            }
-        };
-        if let Some(x) = self.dt {
-            o.push(format!("integrator.dt={}", toml_float(x)));
-        }
-        if let Some(x) = self.rtol {
-            o.push(format!("integrator.rtol={}", toml_float(x)));
-        }
-        if let Some(x) = self.atol {
-            o.push(format!("integrator.atol={}", toml_float(x)));
-        }
-        o
-    }
 }
 
 /// `granchain run` options.

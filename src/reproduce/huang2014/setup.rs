@@ -255,8 +255,7 @@ fn jobs(plan: &Plan) -> Result<Vec<Job>, ReproduceError> {
         crate::integrators::find(&plan.base.integrator.method).map_err(ReproduceError::Method)?;
     let make = |kind: Kind, gamma: f64| {
         let mut c = plan.base.clone();
-        c.chain.kind = "alternating".into();
-        c.chain.gamma = gamma;
+        c.chain.kind = crate::config::ChainKind::Alternating { gamma };
         c.chain.beads = plan.beads;
         c.chain.left_wall = false;
         c.chain.right_wall = false;
