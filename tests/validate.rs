@@ -7,7 +7,8 @@
 use granchain::chain::Chain;
 use granchain::error::RunError;
 use granchain::integrators::{
-    Counters, Integrator, MethodEntry, MethodInfo, Settings, StepClock, METHODS,
+    Counters, Integrator, MethodEntry, MethodInfo, Scheme, Settings, StepClock, StepControl,
+    METHODS,
 };
 use granchain::state::State;
 use granchain::validation::report::{Row, Verdict};
@@ -90,7 +91,9 @@ static BAD_VERLET: MethodEntry = MethodEntry {
         adaptive: false,
         implicit: false,
         evals_per_step: 1,
+        step_control: StepControl::Fixed,
     },
+    scheme: Scheme::Opaque,
     make: |s: &Settings| {
         Box::new(PerturbedVerlet {
             dt: s.dt,
@@ -147,7 +150,9 @@ static TEST_RK4: MethodEntry = MethodEntry {
         adaptive: false,
         implicit: false,
         evals_per_step: 4,
+        step_control: StepControl::Fixed,
     },
+    scheme: Scheme::Opaque,
     make: |s: &Settings| {
         Box::new(Rk4 {
             dt: s.dt,

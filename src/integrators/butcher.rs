@@ -22,9 +22,8 @@
 //! the same operations per bead (bitwise the full sweep; tests/simd.rs).
 
 use super::active::ActiveRegion;
-use super::{Counters, Integrator, MethodInfo, StepClock};
+use super::{FixedScheme, FixedStep, MethodInfo};
 use crate::chain::Chain;
-use crate::error::RunError;
 use crate::state::State;
 
 /// An explicit Runge-Kutta tableau; row `i` of `a` has `i` entries (strictly lower
@@ -149,21 +148,21 @@ fn scratch(stages: usize, n: usize) -> Vec<Vec<f64>> {
         .collect()
 }
 
-/// An explicit Runge-Kutta method behind the [`Integrator`] trait.
-pub struct RkMethod {
-    info: &'static MethodInfo,
+/// An explicit Runge-Kutta method: [`RkScheme`] in the fixed-step harness.
+pub type RkMethod = FixedStep<RkScheme>;
+
+/// One step of an explicit Runge-Kutta tableau (the scheme of [`RkMethod`]).
+pub struct RkScheme {
     tab: ButcherTableau,
-    dt: f64,
-    clock: Option<StepClock>,
     /// Stage velocities `V_i` (the `x` slopes).
     vs: Vec<Vec<f64>>,
     /// Stage accelerations `A_i`.
     fs: Vec<Vec<f64>>,
-    region: ActiveRegion,
     skip_inactive: bool,
 }
 
 impl RkMethod {
+    /// The method `info` with tableau `tab` and step `dt`.
     pub fn new(info: &'static MethodInfo, tab: ButcherTableau, dt: f64) -> Self {
         Self::with_options(info, tab, dt, true)
     }
@@ -175,18 +174,20 @@ impl RkMethod {
         dt: f64,
         skip_inactive: bool,
     ) -> Self {
-        RkMethod {
+        FixedStep::with_scheme(
             info,
-            tab,
             dt,
-            clock: None,
-            vs: Vec::new(),
-            fs: Vec::new(),
-            region: ActiveRegion::default(),
-            skip_inactive,
-        }
+            RkScheme {
+                tab,
+                vs: Vec::new(),
+                fs: Vec::new(),
+                skip_inactive,
+            },
+        )
     }
+}
 
+impl RkScheme {
     fn ensure_scratch(&mut self, n: usize) {
         if self.fs.len() != self.tab.stages() || self.fs.get(1).is_some_and(|f| f.len() != n) {
             self.vs = scratch(self.tab.stages(), n);
@@ -195,48 +196,34 @@ impl RkMethod {
     }
 }
 
-impl Integrator for RkMethod {
-    fn info(&self) -> &'static MethodInfo {
-        self.info
+impl FixedScheme for RkScheme {
+    fn prepare(&mut self, n: usize) {
+        self.ensure_scratch(n);
     }
 
-    fn start(&mut self, chain: &Chain, state: &State) -> Result<(), RunError> {
-        self.clock = Some(StepClock::new(state.t, self.dt));
-        self.ensure_scratch(chain.len());
-        self.region = ActiveRegion::start(state);
-        Ok(())
+    fn tracks_active(&self) -> bool {
+        self.skip_inactive
     }
 
-    fn active_len(&self) -> Option<usize> {
-        self.skip_inactive.then_some(self.region.active)
-    }
-
-    fn step(
+    fn advance(
         &mut self,
         chain: &Chain,
+        h: f64,
         cur: &State,
         next: &mut State,
-        t_max: f64,
-        counters: &mut Counters,
-    ) -> Result<(), RunError> {
-        self.ensure_scratch(chain.len()); // no-op after `start`
-        if self.clock.is_none() {
-            self.region = ActiveRegion::start(cur);
-        }
-        let clock = self
-            .clock
-            .get_or_insert_with(|| StepClock::new(cur.t, self.dt));
-        let (h, t_new) = clock.next_step(cur.t, t_max);
+        region: &mut ActiveRegion,
+    ) -> u64 {
+        self.ensure_scratch(chain.len()); // no-op after `prepare`
         let s = self.tab.stages();
         let n = chain.len();
         let hi = if self.skip_inactive {
-            (self.region.active + s).min(n)
+            (region.active + s).min(n)
         } else {
             n
         };
         // Beads hi.. of `next` are zero (stage positions are formed in `next.x`); the stage
         // arrays were never written beyond any earlier `hi`, and `hi` never shrinks.
-        self.region.prepare(next, hi);
+        region.prepare(next, hi);
         let (x0, v0, a0) = (&cur.x[..hi], &cur.v[..hi], &cur.a[..hi]);
         for i in 1..s {
             let row = &self.tab.a[i];
@@ -271,28 +258,25 @@ impl Integrator for RkMethod {
         combine(&mut next.v[..hi], v0, tv.get());
         chain.accelerations_prefix(&next.x, &mut next.a, hi);
         if self.skip_inactive {
-            self.region.grow(&next.x, &next.v, &next.a, hi);
+            region.grow(&next.x, &next.v, &next.a, hi);
         }
-        next.t = t_new;
-        counters.steps += 1;
-        counters.force_evaluations += s as u64;
-        Ok(())
+        s as u64
     }
 }
 
-/// An explicit Runge-Kutta-Nyström method behind the [`Integrator`] trait.
-pub struct RknMethod {
-    info: &'static MethodInfo,
+/// An explicit Runge-Kutta-Nyström method: [`RknScheme`] in the fixed-step harness.
+pub type RknMethod = FixedStep<RknScheme>;
+
+/// One step of an explicit Runge-Kutta-Nyström tableau (the scheme of [`RknMethod`]).
+pub struct RknScheme {
     tab: NystromTableau,
-    dt: f64,
-    clock: Option<StepClock>,
     /// Stage accelerations `F_i`.
     fs: Vec<Vec<f64>>,
-    region: ActiveRegion,
     skip_inactive: bool,
 }
 
 impl RknMethod {
+    /// The method `info` with tableau `tab` and step `dt`.
     pub fn new(info: &'static MethodInfo, tab: NystromTableau, dt: f64) -> Self {
         Self::with_options(info, tab, dt, true)
     }
@@ -304,17 +288,19 @@ impl RknMethod {
         dt: f64,
         skip_inactive: bool,
     ) -> Self {
-        RknMethod {
+        FixedStep::with_scheme(
             info,
-            tab,
             dt,
-            clock: None,
-            fs: Vec::new(),
-            region: ActiveRegion::default(),
-            skip_inactive,
-        }
+            RknScheme {
+                tab,
+                fs: Vec::new(),
+                skip_inactive,
+            },
+        )
     }
+}
 
+impl RknScheme {
     fn ensure_scratch(&mut self, n: usize) {
         if self.fs.len() != self.tab.stages() || self.fs.get(1).is_some_and(|f| f.len() != n) {
             self.fs = scratch(self.tab.stages(), n);
@@ -322,47 +308,33 @@ impl RknMethod {
     }
 }
 
-impl Integrator for RknMethod {
-    fn info(&self) -> &'static MethodInfo {
-        self.info
+impl FixedScheme for RknScheme {
+    fn prepare(&mut self, n: usize) {
+        self.ensure_scratch(n);
     }
 
-    fn start(&mut self, chain: &Chain, state: &State) -> Result<(), RunError> {
-        self.clock = Some(StepClock::new(state.t, self.dt));
-        self.ensure_scratch(chain.len());
-        self.region = ActiveRegion::start(state);
-        Ok(())
+    fn tracks_active(&self) -> bool {
+        self.skip_inactive
     }
 
-    fn active_len(&self) -> Option<usize> {
-        self.skip_inactive.then_some(self.region.active)
-    }
-
-    fn step(
+    fn advance(
         &mut self,
         chain: &Chain,
+        h: f64,
         cur: &State,
         next: &mut State,
-        t_max: f64,
-        counters: &mut Counters,
-    ) -> Result<(), RunError> {
-        self.ensure_scratch(chain.len()); // no-op after `start`
-        if self.clock.is_none() {
-            self.region = ActiveRegion::start(cur);
-        }
-        let clock = self
-            .clock
-            .get_or_insert_with(|| StepClock::new(cur.t, self.dt));
-        let (h, t_new) = clock.next_step(cur.t, t_max);
+        region: &mut ActiveRegion,
+    ) -> u64 {
+        self.ensure_scratch(chain.len()); // no-op after `prepare`
         let h2 = h * h;
         let s = self.tab.stages();
         let n = chain.len();
         let hi = if self.skip_inactive {
-            (self.region.active + s).min(n)
+            (region.active + s).min(n)
         } else {
             n
         };
-        self.region.prepare(next, hi);
+        region.prepare(next, hi);
         let (x0, v0, a0) = (&cur.x[..hi], &cur.v[..hi], &cur.a[..hi]);
         for i in 1..s {
             let row = &self.tab.abar[i];
@@ -397,18 +369,15 @@ impl Integrator for RknMethod {
         combine(&mut next.v[..hi], v0, tv.get());
         chain.accelerations_prefix(&next.x, &mut next.a, hi);
         if self.skip_inactive {
-            self.region.grow(&next.x, &next.v, &next.a, hi);
+            region.grow(&next.x, &next.v, &next.a, hi);
         }
-        next.t = t_new;
-        counters.steps += 1;
-        counters.force_evaluations += s as u64;
-        Ok(())
+        s as u64
     }
 }
 
 #[cfg(test)]
 mod tests {
-    use crate::integrators::{rk4, rkn4};
+    use crate::integrators::{Scheme, METHODS};
 
     fn close(name: &str, got: f64, want: f64) {
         // Rational coefficients rounded to f64 and summed over <= 4 stages: a few ulps.
@@ -416,10 +385,24 @@ mod tests {
     }
 
     /// The eight order conditions of an order-4 Runge-Kutta method (the Butcher trees up
-    /// to order 4; Hairer, Nørsett & Wanner I, sec. II.2), with `c` the row sums.
+    /// to order 4; Hairer, Nørsett & Wanner I, sec. II.2), with `c` the row sums, for every
+    /// Runge-Kutta tableau of the registry that claims order 4 or more.
     #[test]
     fn rk4_order_conditions() {
-        let t = rk4::tableau();
+        let tables: Vec<_> = METHODS
+            .iter()
+            .filter_map(|m| match m.scheme {
+                Scheme::RungeKutta(t) if m.info.order >= 4 => Some(t()),
+                _ => None,
+            })
+            .collect();
+        assert!(!tables.is_empty(), "rk4 is in the registry");
+        for t in tables {
+            rk_order4(&t);
+        }
+    }
+
+    fn rk_order4(t: &super::ButcherTableau) {
         let s = t.stages();
         let (a, b, c) = (&t.a, &t.b, &t.c);
         let aij = |i: usize, j: usize| if j < i { a[i][j] } else { 0.0 };
@@ -453,10 +436,24 @@ mod tests {
     /// Order conditions of an RKN method for `y'' = f(y)` up to order 4 (the Nyström trees;
     /// HNW I, sec. II.14): for `b` the trees of order <= 4, for `bbar` those of order <= 3 plus the
     /// one of order 4, which the simplifying assumption `bbar = b (1 - c)` makes redundant
-    /// but which we check anyway. Row sums of `abar` must be `c^2 / 2`.
+    /// but which we check anyway. Row sums of `abar` must be `c^2 / 2`. For every
+    /// Runge-Kutta-Nyström tableau of the registry that claims order 4 or more.
     #[test]
     fn rkn4_order_conditions() {
-        let t = rkn4::tableau();
+        let tables: Vec<_> = METHODS
+            .iter()
+            .filter_map(|m| match m.scheme {
+                Scheme::Nystrom(t) if m.info.order >= 4 => Some(t()),
+                _ => None,
+            })
+            .collect();
+        assert!(!tables.is_empty(), "rkn4 is in the registry");
+        for t in tables {
+            rkn_order4(&t);
+        }
+    }
+
+    fn rkn_order4(t: &super::NystromTableau) {
         let s = t.stages();
         let (a, b, bb, c) = (&t.abar, &t.b, &t.bbar, &t.c);
         let aij = |i: usize, j: usize| if j < i { a[i][j] } else { 0.0 };

@@ -73,7 +73,8 @@
 //! The code here does not allocate per step (the dense-output buffer is made in `start`); what
 //! diffsol's own `step` does inside is not under its control.
 
-use super::{Counters, Integrator, MethodEntry, MethodInfo, Settings};
+pub use super::scales::{tolerances, CollisionScales};
+use super::{Counters, Integrator, MethodEntry, MethodInfo, Scheme, Settings, StepControl};
 use crate::chain::Chain;
 use crate::error::RunError;
 use crate::state::State;
@@ -108,9 +109,9 @@ const fn info(
         order,
         symplectic: false,
         time_reversible: false,
-        adaptive: true,
         implicit,
-        evals_per_step: 0,
+        step_control: StepControl::Adaptive,
+        ..MethodInfo::DERIVED
     }
 }
 
@@ -121,7 +122,11 @@ const fn entry(solver: Solver, info: MethodInfo) -> MethodEntry {
         Solver::Esdirk34 => |s| Box::new(DiffsolIntegrator::new(Solver::Esdirk34, s)),
         Solver::Tsit45 => |s| Box::new(DiffsolIntegrator::new(Solver::Tsit45, s)),
     };
-    MethodEntry { info, make }
+    MethodEntry {
+        info,
+        make,
+        scheme: Scheme::Opaque,
+    }
 }
 
 pub const BDF: MethodEntry = entry(
@@ -167,56 +172,6 @@ pub const TSIT45: MethodEntry = entry(
         false,
     ),
 );
-
-/// Scales of the chain's first collision, from which the default tolerances are made.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CollisionScales {
-    /// Largest initial speed, m/s (1 m/s when every bead is at rest).
-    pub speed: f64,
-    /// Two-body maximum overlap of the fastest bead with its neighbour, m.
-    pub delta_max: f64,
-}
-
-impl CollisionScales {
-    /// From the fastest bead of `state` and its right neighbour (left one for the last bead).
-    pub fn of(chain: &Chain, state: &State) -> Self {
-        let (i, speed) = state
-            .v
-            .iter()
-            .enumerate()
-            .fold((0, 0.0f64), |(bi, bv), (i, &v)| {
-                if v.abs() > bv {
-                    (i, v.abs())
-                } else {
-                    (bi, bv)
-                }
-            });
-        let speed = if speed > 0.0 { speed } else { 1.0 };
-        let (j, c) = if i + 1 < chain.len() {
-            (i + 1, i)
-        } else {
-            (i - 1, i - 1)
-        };
-        let (m1, m2) = (chain.mass[i], chain.mass[j]);
-        let mu = m1 * m2 / (m1 + m2);
-        let n = chain.law.exponent();
-        let k = chain.stiffness[c];
-        let delta_max = ((n + 1.0) * mu * speed * speed / (2.0 * k)).powf(1.0 / (n + 1.0));
-        CollisionScales { speed, delta_max }
-    }
-
-    /// Time scale `delta_max / v` of the collision, s.
-    pub fn time(&self) -> f64 {
-        self.delta_max / self.speed
-    }
-}
-
-/// The absolute tolerances (displacement, velocity) used for `settings` on this chain.
-pub fn tolerances(chain: &Chain, state: &State, settings: &Settings) -> (f64, f64) {
-    let sc = CollisionScales::of(chain, state);
-    let atol_x = settings.atol.unwrap_or(settings.rtol * sc.delta_max);
-    (atol_x, atol_x / sc.time())
-}
 
 /// Cumulative statistics of one solver run.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -466,7 +421,7 @@ impl DiffsolIntegrator {
 
 impl Integrator for DiffsolIntegrator {
     fn info(&self) -> &'static MethodInfo {
-        &self.entry().info
+        self.entry().registered()
     }
 
     fn start(&mut self, chain: &Chain, state: &State) -> Result<(), RunError> {

@@ -14,19 +14,18 @@
 #![allow(clippy::excessive_precision)]
 
 use super::embedded::{Embedded, NystromPair, Options};
-use super::{MethodEntry, MethodInfo, Settings};
+use super::{MethodEntry, MethodInfo, Scheme, Settings, StepControl};
 
 const fn info(name: &'static str, summary: &'static str) -> MethodInfo {
     MethodInfo {
         name,
         summary,
         citation: "Prince & Dormand, J. Comput. Appl. Math. 7, 67 (1981); Hairer, Norsett & Wanner I (1993) II.10 (DOP853)",
-        order: 8,
         symplectic: false,
         time_reversible: false,
-        adaptive: true,
         implicit: false,
-        evals_per_step: 0,
+        step_control: StepControl::Adaptive,
+        ..MethodInfo::DERIVED
     }
 }
 
@@ -35,7 +34,8 @@ pub const ENTRY: MethodEntry = MethodEntry {
         "dop853",
         "adaptive Dormand-Prince 8(5,3) (Hairer's DOP853), FSAL, granchain's own engine",
     ),
-    make: |s: &Settings| Box::new(Embedded::new(&ENTRY.info, pair(), s, Options::default())),
+    make: |s: &Settings| Box::new(Embedded::new(ENTRY.registered(), pair(), s, Options::default())),
+    scheme: Scheme::EmbeddedPair(pair),
 };
 
 pub const RELEASE: MethodEntry = MethodEntry {
@@ -48,8 +48,9 @@ pub const RELEASE: MethodEntry = MethodEntry {
             land_releases: true,
             ..Options::default()
         };
-        Box::new(Embedded::new(&RELEASE.info, pair(), s, o))
+        Box::new(Embedded::new(RELEASE.registered(), pair(), s, o))
     },
+    scheme: Scheme::EmbeddedPair(pair),
 };
 
 /// Rows of `A` for the 12 stages plus the FSAL row (= `b`).

@@ -11,19 +11,18 @@
 //! `dopri5-release` is the same pair with release landing ([`super::embedded`], module docs).
 
 use super::embedded::{Embedded, NystromPair, Options};
-use super::{MethodEntry, MethodInfo, Settings};
+use super::{MethodEntry, MethodInfo, Scheme, Settings, StepControl};
 
 const fn info(name: &'static str, summary: &'static str) -> MethodInfo {
     MethodInfo {
         name,
         summary,
         citation: "Dormand & Prince, J. Comput. Appl. Math. 6, 19 (1980); Hairer, Norsett & Wanner I (1993) II.5",
-        order: 5,
         symplectic: false,
         time_reversible: false,
-        adaptive: true,
         implicit: false,
-        evals_per_step: 0,
+        step_control: StepControl::Adaptive,
+        ..MethodInfo::DERIVED
     }
 }
 
@@ -32,7 +31,8 @@ pub const ENTRY: MethodEntry = MethodEntry {
         "dopri5",
         "adaptive Dormand-Prince 5(4), FSAL, granchain's own engine (x and v tolerances)",
     ),
-    make: |s: &Settings| Box::new(Embedded::new(&ENTRY.info, pair(), s, Options::default())),
+    make: |s: &Settings| Box::new(Embedded::new(ENTRY.registered(), pair(), s, Options::default())),
+    scheme: Scheme::EmbeddedPair(pair),
 };
 
 pub const RELEASE: MethodEntry = MethodEntry {
@@ -45,8 +45,9 @@ pub const RELEASE: MethodEntry = MethodEntry {
             land_releases: true,
             ..Options::default()
         };
-        Box::new(Embedded::new(&RELEASE.info, pair(), s, o))
+        Box::new(Embedded::new(RELEASE.registered(), pair(), s, o))
     },
+    scheme: Scheme::EmbeddedPair(pair),
 };
 
 /// Rows of `A` (strictly lower triangular; the last row is `b`).

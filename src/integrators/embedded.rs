@@ -28,7 +28,7 @@
 //! Weighted RMS over all 2N components, as diffsol's (and Hairer's) controllers:
 //! `err^2 = 1/(2N) sum_j [(ex_j / sx_j)^2 + (ev_j / sv_j)^2]`, with
 //! `sx_j = atol_x + rtol max(|x_j|, |x'_j|)` and `sv_j = atol_v + rtol max(|v_j|, |v'_j|)`.
-//! `atol_x, atol_v` come from [`super::diffsol_adapter::tolerances`], the same as for the
+//! `atol_x, atol_v` come from [`super::scales::tolerances`], the same as for the
 //! diffsol methods: `atol_x = settings.atol` or `rtol delta_max` (two-body maximum overlap of
 //! the fastest bead with its neighbour), `atol_v = atol_x / (delta_max / v)` = `rtol v` by
 //! default, i.e. each half of the state is held to the same fraction of its natural scale.
@@ -95,7 +95,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::active::ActiveRegion;
-use super::diffsol_adapter::tolerances;
+use super::scales::tolerances;
 use super::{Counters, Integrator, MethodInfo, Settings};
 
 use crate::chain::Chain;

@@ -9,7 +9,7 @@
 //! nothing is typed.
 
 use super::splitting::{Splitting, SplittingMethod};
-use super::{MethodEntry, MethodInfo, Settings};
+use super::{MethodEntry, MethodInfo, Scheme, Settings, StepControl};
 
 pub const ENTRY: MethodEntry = MethodEntry {
     info: MethodInfo {
@@ -19,11 +19,12 @@ pub const ENTRY: MethodEntry = MethodEntry {
         order: 4,
         symplectic: true,
         time_reversible: true,
-        adaptive: false,
         implicit: false,
-        evals_per_step: 3,
+        step_control: StepControl::Fixed,
+        ..MethodInfo::DERIVED
     },
-    make: |s: &Settings| Box::new(SplittingMethod::new(&ENTRY.info, table(), s.dt)),
+    make: |s: &Settings| Box::new(SplittingMethod::new(ENTRY.registered(), table(), s.dt)),
+    scheme: Scheme::Splitting(table),
 };
 
 pub fn table() -> Splitting {

@@ -8,7 +8,7 @@
 //! sec. I.1.4 (the adjoint of velocity Verlet, eq. (1.17) with the roles of q and p swapped).
 
 use super::splitting::{Splitting, SplittingMethod};
-use super::{MethodEntry, MethodInfo, Settings};
+use super::{MethodEntry, MethodInfo, Scheme, Settings, StepControl};
 
 pub const ENTRY: MethodEntry = MethodEntry {
     info: MethodInfo {
@@ -18,11 +18,12 @@ pub const ENTRY: MethodEntry = MethodEntry {
         order: 2,
         symplectic: true,
         time_reversible: true,
-        adaptive: false,
         implicit: false,
-        evals_per_step: 2,
+        step_control: StepControl::Fixed,
+        ..MethodInfo::DERIVED
     },
-    make: |s: &Settings| Box::new(SplittingMethod::new(&ENTRY.info, table(), s.dt)),
+    make: |s: &Settings| Box::new(SplittingMethod::new(ENTRY.registered(), table(), s.dt)),
+    scheme: Scheme::Splitting(table),
 };
 
 /// `D(1/2) K(1) D(1/2)`.

@@ -1,38 +1,59 @@
 //! Integrators: one trait, one file per method, one registry.
 //!
 //! To add a method: write `integrators/my_method.rs` with a `pub const ENTRY: MethodEntry`
-//! and add one line to [`METHODS`]. Everything else (config, `--method`, `granchain methods`,
-//! the order and conservation tests, benchmarks) iterates the registry.
+//! (its facts, its constructor and its coefficient table, [`Scheme`]) and add one line to the
+//! `registry!` list below, which declares the module and registers the entry. Everything else
+//! (config, `--method`, `granchain methods`, the order, symmetry, conservation and agreement
+//! tests, benchmarks) iterates the registry; facts that follow from the table (evaluations
+//! per step, an embedded pair's order) are derived, not typed. A fixed-step method holds only
+//! its scheme: [`FixedStep`] owns the step clock, the active region and the counters.
 
 use crate::chain::Chain;
 use crate::error::{InvalidValue, RunError};
 use crate::state::State;
 use serde::Serialize;
+use std::sync::LazyLock;
 
 pub mod active;
 pub mod butcher;
 mod clock;
-pub mod diffsol_adapter;
-pub mod dop853;
-pub mod dopri5;
 pub mod embedded;
-pub mod forest_ruth;
-pub mod leapfrog;
-pub mod pefrl;
-pub mod pefrl_velocity;
-pub mod rk4;
-pub mod rk4_contact;
-pub mod rkn4;
-pub mod rkn64;
+pub mod fixed_step;
+pub mod scales;
 pub mod splitting;
-pub mod symplectic_euler;
-pub mod velocity_verlet;
-pub mod yoshida6;
-pub mod yoshida8;
 
 pub use clock::StepClock;
+pub use fixed_step::{FixedScheme, FixedStep};
+
+/// How a method chooses its steps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StepControl {
+    /// Every step is `dt` (the last one shortened to land on the end time).
+    Fixed,
+    /// An error estimate held to `rtol` / `atol` chooses the steps; `dt` is the first guess.
+    Adaptive,
+    /// Steps of `dt`, except in graded windows around the contact events the method locates
+    /// (rolling back when it finds one late): `dt` drives it, but the step sequence depends
+    /// on the solution, so it is run, refined and reported like an adaptive method
+    /// (`rk4-contact`).
+    EventWindows,
+}
+
+impl StepControl {
+    /// The `adaptive` column of `granchain methods` (and field of its JSON): true unless every
+    /// step is `dt`. Study, advise, validation and the stability check read it.
+    pub const fn adaptive(self) -> bool {
+        !matches!(self, StepControl::Fixed)
+    }
+}
 
 /// What a method is, for the registry, `granchain methods` and the tests.
+///
+/// A method file states the facts in the first block of fields; the registry fills in the
+/// derived ones (`adaptive`, `evals_per_step`, and `order` of an embedded pair) from
+/// `step_control` and the entry's [`Scheme`]. Read a method's description from [`METHODS`]
+/// or [`find`] (derived fields filled in), not from a method file's `ENTRY` constant.
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct MethodInfo {
     /// Name used in configs and on the command line (kebab-case).
@@ -41,15 +62,42 @@ pub struct MethodInfo {
     pub summary: &'static str,
     /// Literature reference.
     pub citation: &'static str,
-    /// Classical order on smooth problems.
+    /// Classical order on smooth problems (of the propagated solution for an embedded pair,
+    /// taken from the pair by the registry).
     pub order: u32,
+    /// Whether the flow map of a step is symplectic.
     pub symplectic: bool,
+    /// Whether a step is time-symmetric (its adjoint is itself).
     pub time_reversible: bool,
+    /// Derived: `step_control.adaptive()` (the `adaptive` column of `granchain methods`).
     pub adaptive: bool,
+    /// Whether the method solves an implicit equation per step (diffsol's BDF and ESDIRKs).
     pub implicit: bool,
-    /// Force evaluations per step (fixed-step methods; FSAL reuse counted once); 0 when it
-    /// varies (adaptive and implicit methods).
+    /// Derived: force evaluations per step of a fixed-step method, from its coefficient table
+    /// (the first stage reuses the previous step's end acceleration, first same as last, so
+    /// it is counted once); 0 when it varies (adaptive and implicit methods).
     pub evals_per_step: u32,
+    /// How the steps are chosen. Not serialised: summary.json and the reports keep the
+    /// fields they had (`adaptive` carries the same meaning as before).
+    #[serde(skip)]
+    pub step_control: StepControl,
+}
+
+impl MethodInfo {
+    /// The derived fields' placeholders for a method file's `..MethodInfo::DERIVED`; the
+    /// registry replaces them.
+    pub const DERIVED: MethodInfo = MethodInfo {
+        name: "",
+        summary: "",
+        citation: "",
+        order: 0,
+        symplectic: false,
+        time_reversible: false,
+        adaptive: false,
+        implicit: false,
+        evals_per_step: 0,
+        step_control: StepControl::Fixed,
+    };
 }
 
 /// Settings a method is built from. Units: seconds for `dt`; `atol` is for displacements in
@@ -121,35 +169,130 @@ pub trait Integrator: Send {
     ) -> Result<(), RunError>;
 }
 
-/// A registered method: its description and its constructor.
+/// The coefficient table a method is driven by, for the registry's derived facts and for
+/// the tests that check order conditions and symmetry of every table.
+#[derive(Clone, Copy)]
+pub enum Scheme {
+    /// A splitting (composition) method, [`splitting::Splitting`].
+    Splitting(fn() -> splitting::Splitting),
+    /// An explicit Runge-Kutta method on `(x, v)`.
+    RungeKutta(fn() -> butcher::ButcherTableau),
+    /// An explicit Runge-Kutta-Nyström method.
+    Nystrom(fn() -> butcher::NystromTableau),
+    /// An embedded (adaptive) Runge-Kutta-Nyström pair.
+    EmbeddedPair(fn() -> embedded::NystromPair),
+    /// No table the tests can read (diffsol's solvers, `rk4-contact`).
+    Opaque,
+}
+
+impl Scheme {
+    /// Force evaluations per fixed step: one per drift of a splitting, one per stage of an
+    /// explicit RK or RKN method (stage 1 is the previous end acceleration, and the last
+    /// evaluation, `a(x')`, is the next step's stage 1); 0 for the others.
+    pub fn evals_per_step(&self) -> u32 {
+        match self {
+            Scheme::Splitting(t) => t().evals_per_step(),
+            Scheme::RungeKutta(t) => t().stages() as u32,
+            Scheme::Nystrom(t) => t().stages() as u32,
+            Scheme::EmbeddedPair(_) | Scheme::Opaque => 0,
+        }
+    }
+}
+
+/// A registered method: its description, its constructor and its coefficient table.
 pub struct MethodEntry {
+    /// What the method is (derived fields filled in when read from [`METHODS`]).
     pub info: MethodInfo,
+    /// Builds the method from its settings.
     pub make: fn(&Settings) -> Box<dyn Integrator>,
+    /// The table the method is driven by.
+    pub scheme: Scheme,
+}
+
+impl MethodEntry {
+    /// This entry as registered, with the derived facts filled in.
+    ///
+    /// # Panics
+    /// If no registered method has this entry's name (a method file whose entry is missing
+    /// from the registry).
+    pub fn registered(&self) -> &'static MethodInfo {
+        match METHODS.iter().find(|m| m.info.name == self.info.name) {
+            Some(m) => &m.info,
+            None => panic!("method `{}` is not in the registry", self.info.name),
+        }
+    }
+
+    fn derive(&self) -> MethodEntry {
+        let mut info = self.info;
+        info.adaptive = info.step_control.adaptive();
+        info.evals_per_step = if info.adaptive || info.implicit {
+            0
+        } else {
+            self.scheme.evals_per_step()
+        };
+        if let Scheme::EmbeddedPair(pair) = self.scheme {
+            info.order = pair().order;
+        }
+        MethodEntry {
+            info,
+            make: self.make,
+            scheme: self.scheme,
+        }
+    }
+}
+
+/// Declares every method module and lists its entries, in the order `granchain methods`
+/// lists them: adding a method is its file plus one line here.
+macro_rules! registry {
+    ($($module:ident => [$($entry:ident),+],)+) => {
+        $(pub mod $module;)+
+        const DECLARED: &[MethodEntry] = &[$($($module::$entry,)+)+];
+    };
+}
+
+registry! {
+    velocity_verlet => [ENTRY],
+    leapfrog => [ENTRY],
+    symplectic_euler => [ENTRY],
+    forest_ruth => [ENTRY],
+    pefrl => [ENTRY],
+    pefrl_velocity => [ENTRY],
+    yoshida6 => [ENTRY],
+    yoshida8 => [ENTRY],
+    rk4 => [ENTRY],
+    rkn4 => [ENTRY],
+    diffsol_adapter => [BDF, TR_BDF2, ESDIRK34, TSIT45],
+    dopri5 => [ENTRY, RELEASE],
+    dop853 => [ENTRY, RELEASE],
+    rkn64 => [ENTRY],
+    rk4_contact => [ENTRY],
+}
+
+static REGISTERED: LazyLock<Vec<MethodEntry>> =
+    LazyLock::new(|| DECLARED.iter().map(MethodEntry::derive).collect());
+
+/// The registry: every method granchain knows, derived facts filled in. Reads as a slice of
+/// [`MethodEntry`] (`METHODS.iter()`, `METHODS[0]`, `for m in METHODS`).
+#[derive(Debug, Clone, Copy)]
+pub struct Registry;
+
+impl std::ops::Deref for Registry {
+    type Target = [MethodEntry];
+    fn deref(&self) -> &[MethodEntry] {
+        &REGISTERED
+    }
+}
+
+impl IntoIterator for Registry {
+    type Item = &'static MethodEntry;
+    type IntoIter = std::slice::Iter<'static, MethodEntry>;
+    fn into_iter(self) -> Self::IntoIter {
+        REGISTERED.iter()
+    }
 }
 
 /// Every method granchain knows, in the order `granchain methods` lists them.
-pub static METHODS: &[MethodEntry] = &[
-    velocity_verlet::ENTRY,
-    leapfrog::ENTRY,
-    symplectic_euler::ENTRY,
-    forest_ruth::ENTRY,
-    pefrl::ENTRY,
-    pefrl_velocity::ENTRY,
-    yoshida6::ENTRY,
-    yoshida8::ENTRY,
-    rk4::ENTRY,
-    rkn4::ENTRY,
-    diffsol_adapter::BDF,
-    diffsol_adapter::TR_BDF2,
-    diffsol_adapter::ESDIRK34,
-    diffsol_adapter::TSIT45,
-    dopri5::ENTRY,
-    dopri5::RELEASE,
-    dop853::ENTRY,
-    dop853::RELEASE,
-    rkn64::ENTRY,
-    rk4_contact::ENTRY,
-];
+pub static METHODS: Registry = Registry;
 
 /// Look a method up by name; an unknown name gets the closest valid one suggested.
 pub fn find(name: &str) -> Result<&'static MethodEntry, InvalidValue> {

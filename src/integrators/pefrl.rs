@@ -12,7 +12,7 @@
 //! digits); the middle drift and the end kicks follow from consistency.
 
 use super::splitting::{Splitting, SplittingMethod};
-use super::{MethodEntry, MethodInfo, Settings};
+use super::{MethodEntry, MethodInfo, Scheme, Settings, StepControl};
 
 pub const ENTRY: MethodEntry = MethodEntry {
     info: MethodInfo {
@@ -22,11 +22,12 @@ pub const ENTRY: MethodEntry = MethodEntry {
         order: 4,
         symplectic: true,
         time_reversible: true,
-        adaptive: false,
         implicit: false,
-        evals_per_step: 5,
+        step_control: StepControl::Fixed,
+        ..MethodInfo::DERIVED
     },
-    make: |s: &Settings| Box::new(SplittingMethod::new(&ENTRY.info, table(), s.dt)),
+    make: |s: &Settings| Box::new(SplittingMethod::new(ENTRY.registered(), table(), s.dt)),
+    scheme: Scheme::Splitting(table),
 };
 
 /// Omelyan, Mryglod & Folk (2002), the PEFRL parameters (16 digits as printed).

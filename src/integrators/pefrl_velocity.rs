@@ -13,7 +13,7 @@
 //! drifts follow from consistency.
 
 use super::splitting::{Splitting, SplittingMethod};
-use super::{MethodEntry, MethodInfo, Settings};
+use super::{MethodEntry, MethodInfo, Scheme, Settings, StepControl};
 
 pub const ENTRY: MethodEntry = MethodEntry {
     info: MethodInfo {
@@ -23,11 +23,12 @@ pub const ENTRY: MethodEntry = MethodEntry {
         order: 4,
         symplectic: true,
         time_reversible: true,
-        adaptive: false,
         implicit: false,
-        evals_per_step: 4,
+        step_control: StepControl::Fixed,
+        ..MethodInfo::DERIVED
     },
-    make: |s: &Settings| Box::new(SplittingMethod::new(&ENTRY.info, table(), s.dt)),
+    make: |s: &Settings| Box::new(SplittingMethod::new(ENTRY.registered(), table(), s.dt)),
+    scheme: Scheme::Splitting(table),
 };
 
 /// Omelyan, Mryglod & Folk (2002), the velocity-version parameters (16 digits as printed).

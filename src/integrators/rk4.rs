@@ -8,7 +8,7 @@
 //! 4 evaluations per step.
 
 use super::butcher::{ButcherTableau, RkMethod};
-use super::{MethodEntry, MethodInfo, Settings};
+use super::{MethodEntry, MethodInfo, Scheme, Settings, StepControl};
 
 pub const ENTRY: MethodEntry = MethodEntry {
     info: MethodInfo {
@@ -18,11 +18,12 @@ pub const ENTRY: MethodEntry = MethodEntry {
         order: 4,
         symplectic: false,
         time_reversible: false,
-        adaptive: false,
         implicit: false,
-        evals_per_step: 4,
+        step_control: StepControl::Fixed,
+        ..MethodInfo::DERIVED
     },
-    make: |s: &Settings| Box::new(RkMethod::new(&ENTRY.info, tableau(), s.dt)),
+    make: |s: &Settings| Box::new(RkMethod::new(ENTRY.registered(), tableau(), s.dt)),
+    scheme: Scheme::RungeKutta(tableau),
 };
 
 /// The classical tableau; the nodes `c` are the row sums.

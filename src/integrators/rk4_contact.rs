@@ -25,7 +25,7 @@
 //!    before `t_e - W`.
 //!
 //! `D = 0.3 delta_max / v` (the striker's two-body collision time scale,
-//! [`super::diffsol_adapter::CollisionScales`]), about 0.25 T0, the value contact-aware.md
+//! [`super::scales::CollisionScales`]), about 0.25 T0, the value contact-aware.md
 //! found to give order 4.0-4.4. `h` is `settings.dt`.
 //!
 //! Cost and counts: 4 force evaluations per RK4 step or s-step (stage 1 reuses the previous
@@ -37,11 +37,11 @@
 //! The queue is allocated in `start` for the expected look-ahead and grows only if a burst of
 //! events needs more states than that.
 
-use super::diffsol_adapter::CollisionScales;
-use super::{Counters, Integrator, MethodEntry, MethodInfo, Settings};
+use super::scales::CollisionScales;
+use super::{Counters, Integrator, MethodEntry, MethodInfo, Scheme, Settings, StepControl};
 use crate::chain::Chain;
 use crate::error::RunError;
-use crate::observe::hermite;
+use crate::numerics::hermite;
 use crate::state::State;
 use std::collections::VecDeque;
 
@@ -53,11 +53,12 @@ pub const ENTRY: MethodEntry = MethodEntry {
         order: 4,
         symplectic: false,
         time_reversible: false,
-        adaptive: true,
         implicit: false,
-        evals_per_step: 0,
+        step_control: StepControl::EventWindows,
+        ..MethodInfo::DERIVED
     },
     make: |s: &Settings| Box::new(Rk4Contact::new(s.dt, 0.3)),
+    scheme: Scheme::Opaque,
 };
 
 /// Window half-width as a fraction of the collision time scale, and the s-step factor.
@@ -385,7 +386,7 @@ fn grid_index(u: f64, up: bool) -> f64 {
 
 impl Integrator for Rk4Contact {
     fn info(&self) -> &'static MethodInfo {
-        &ENTRY.info
+        ENTRY.registered()
     }
 
     fn start(&mut self, chain: &Chain, state: &State) -> Result<(), RunError> {

@@ -15,7 +15,7 @@
 //! for `next.a`: 3 evaluations per step.
 
 use super::butcher::{NystromTableau, RknMethod};
-use super::{MethodEntry, MethodInfo, Settings};
+use super::{MethodEntry, MethodInfo, Scheme, Settings, StepControl};
 
 pub const ENTRY: MethodEntry = MethodEntry {
     info: MethodInfo {
@@ -26,11 +26,12 @@ pub const ENTRY: MethodEntry = MethodEntry {
         order: 4,
         symplectic: false,
         time_reversible: false,
-        adaptive: false,
         implicit: false,
-        evals_per_step: 3,
+        step_control: StepControl::Fixed,
+        ..MethodInfo::DERIVED
     },
-    make: |s: &Settings| Box::new(RknMethod::new(&ENTRY.info, tableau(), s.dt)),
+    make: |s: &Settings| Box::new(RknMethod::new(ENTRY.registered(), tableau(), s.dt)),
+    scheme: Scheme::Nystrom(tableau),
 };
 
 /// Nodes, `abar` and `b` as printed; `bbar` is computed by [`NystromTableau::new`].

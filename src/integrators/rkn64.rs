@@ -9,21 +9,21 @@
 //! because a Nyström method needs no stage velocities for a force that does not depend on `v`.
 
 use super::embedded::{Embedded, NystromPair, Options};
-use super::{MethodEntry, MethodInfo, Settings};
+use super::{MethodEntry, MethodInfo, Scheme, Settings, StepControl};
 
 pub const ENTRY: MethodEntry = MethodEntry {
     info: MethodInfo {
         name: "rkn64",
         summary: "adaptive Runge-Kutta-Nystrom 6(4) FSAL of Dormand, El-Mikkawy & Prince",
         citation: "Dormand, El-Mikkawy & Prince, IMA J. Numer. Anal. 7, 235 (1987), RKN6(4)6FM",
-        order: 6,
         symplectic: false,
         time_reversible: false,
-        adaptive: true,
         implicit: false,
-        evals_per_step: 0,
+        step_control: StepControl::Adaptive,
+        ..MethodInfo::DERIVED
     },
-    make: |s: &Settings| Box::new(Embedded::new(&ENTRY.info, pair(), s, Options::default())),
+    make: |s: &Settings| Box::new(Embedded::new(ENTRY.registered(), pair(), s, Options::default())),
+    scheme: Scheme::EmbeddedPair(pair),
 };
 
 /// Nodes.

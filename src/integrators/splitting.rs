@@ -25,10 +25,9 @@
 //! table in the crate.
 
 use super::active::ActiveRegion;
-use super::{Counters, Integrator, MethodInfo, StepClock};
+use super::{FixedScheme, FixedStep, MethodInfo};
 use crate::chain::forces::BLOCK;
 use crate::chain::Chain;
-use crate::error::RunError;
 use crate::simd::Level;
 use crate::state::State;
 
@@ -125,22 +124,22 @@ impl Splitting {
     }
 }
 
-/// A splitting method behind the [`Integrator`] trait.
-pub struct SplittingMethod {
-    info: &'static MethodInfo,
+/// A splitting method: [`SplittingScheme`] in the fixed-step harness.
+pub type SplittingMethod = FixedStep<SplittingScheme>;
+
+/// One step of a splitting table (the scheme of [`SplittingMethod`]).
+pub struct SplittingScheme {
     table: Splitting,
-    dt: f64,
-    clock: Option<StepClock>,
     /// SIMD level of the fused stage sweeps.
     level: Level,
-    /// Sweep only the active region (`None`: every bead, every stage).
-    region: Option<ActiveRegion>,
+    /// Sweep only the active region (false: every bead, every stage).
     skip_inactive: bool,
     /// Contact forces of one block.
     forces: Vec<f64>,
 }
 
 impl SplittingMethod {
+    /// The method `info` with table `table` and step `dt`, at the widest SIMD level.
     pub fn new(info: &'static MethodInfo, table: Splitting, dt: f64) -> Self {
         Self::with_options(info, table, dt, crate::simd::level(), true)
     }
@@ -154,57 +153,40 @@ impl SplittingMethod {
         level: Level,
         skip_inactive: bool,
     ) -> Self {
-        SplittingMethod {
+        FixedStep::with_scheme(
             info,
-            table,
             dt,
-            clock: None,
-            level,
-            region: None,
-            skip_inactive,
-            forces: vec![0.0; BLOCK + 1],
-        }
+            SplittingScheme {
+                table,
+                level,
+                skip_inactive,
+                forces: vec![0.0; BLOCK + 1],
+            },
+        )
     }
 
+    /// The kick and drift weights.
     pub fn table(&self) -> &Splitting {
-        &self.table
+        &self.scheme.table
     }
 }
 
-impl Integrator for SplittingMethod {
-    fn info(&self) -> &'static MethodInfo {
-        self.info
+impl FixedScheme for SplittingScheme {
+    fn tracks_active(&self) -> bool {
+        self.skip_inactive
     }
 
-    fn start(&mut self, _chain: &Chain, state: &State) -> Result<(), RunError> {
-        self.clock = Some(StepClock::new(state.t, self.dt));
-        self.region = Some(ActiveRegion::start(state));
-        Ok(())
-    }
-
-    fn active_len(&self) -> Option<usize> {
-        match (&self.region, self.skip_inactive) {
-            (Some(r), true) => Some(r.active),
-            _ => None,
-        }
-    }
-
-    fn step(
+    fn advance(
         &mut self,
         chain: &Chain,
+        h: f64,
         cur: &State,
         next: &mut State,
-        t_max: f64,
-        counters: &mut Counters,
-    ) -> Result<(), RunError> {
-        let clock = self
-            .clock
-            .get_or_insert_with(|| StepClock::new(cur.t, self.dt));
-        let (h, t_new) = clock.next_step(cur.t, t_max);
+        region: &mut ActiveRegion,
+    ) -> u64 {
         let (kicks, drifts) = (&self.table.kicks, &self.table.drifts);
         let s = drifts.len();
         let n = chain.len();
-        let region = self.region.get_or_insert_with(|| ActiveRegion::start(cur));
         let full = !self.skip_inactive;
         // Beads beyond the active region are zero in `cur` and stay zero under K(b_0) D(a_0).
         let hi0 = if full { n } else { region.active };
@@ -238,33 +220,38 @@ impl Integrator for SplittingMethod {
             region.grow(&next.x, &next.v, &next.a, hi);
             region.wrote(next, hi);
         }
-        next.t = t_new;
-        counters.steps += 1;
-        counters.force_evaluations += s as u64;
-        Ok(())
+        s as u64
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::integrators::{
-        forest_ruth, leapfrog, pefrl, pefrl_velocity, symplectic_euler, velocity_verlet, yoshida6,
-        yoshida8,
-    };
+    use crate::integrators::{Scheme, METHODS};
 
-    /// Every table of the crate, with whether its method claims to be symmetric.
-    fn tables() -> Vec<(&'static str, Splitting, bool)> {
-        vec![
-            ("velocity-verlet", velocity_verlet::table(), true),
-            ("leapfrog", leapfrog::table(), true),
-            ("symplectic-euler", symplectic_euler::table(), false),
-            ("forest-ruth", forest_ruth::table(), true),
-            ("pefrl", pefrl::table(), true),
-            ("pefrl-velocity", pefrl_velocity::table(), true),
-            ("yoshida6", yoshida6::table(), true),
-            ("yoshida8", yoshida8::table(), true),
-        ]
+    /// Every splitting table of the registry, with its method's (derived) description.
+    fn tables() -> Vec<(&'static MethodInfo, Splitting)> {
+        METHODS
+            .iter()
+            .filter_map(|m| match m.scheme {
+                Scheme::Splitting(t) => Some((&m.info, t())),
+                _ => None,
+            })
+            .collect()
+    }
+
+    /// Whether `t` is a composition of velocity-Verlet steps with substeps `t.drifts`
+    /// (the kicks are the merged half kicks, computed by the same expression).
+    fn is_verlet_composition(t: &Splitting) -> bool {
+        t == &Splitting::verlet_composition(&t.drifts)
+    }
+
+    #[test]
+    fn registry_has_the_splittings() {
+        assert!(
+            tables().len() >= 8,
+            "splitting tables missing from the registry"
+        );
     }
 
     /// Order-1 consistency of every table: the weights sum to 1. The tolerance is a few
@@ -272,11 +259,12 @@ mod tests {
     /// 2^-52 = 9e-15.
     #[test]
     fn weights_sum_to_one() {
-        for (name, t, _) in tables() {
+        for (info, t) in tables() {
             let (dk, dd) = t.consistency_defect();
             assert!(
                 dk.abs() < 1e-14 && dd.abs() < 1e-14,
-                "{name}: kicks {dk:e}, drifts {dd:e}"
+                "{}: kicks {dk:e}, drifts {dd:e}",
+                info.name
             );
         }
     }
@@ -286,11 +274,10 @@ mod tests {
     /// agrees with the table.
     #[test]
     fn symmetry_as_claimed() {
-        for (name, t, symmetric) in tables() {
-            let info = crate::integrators::find(name).unwrap().info;
-            assert_eq!(info.time_reversible, symmetric, "{name}: registry flag");
+        for (info, t) in tables() {
+            let name = info.name;
             assert!(info.symplectic, "{name}: every splitting is symplectic");
-            if symmetric {
+            if info.time_reversible {
                 assert_eq!(t.asymmetry(), 0.0, "{name} is not palindromic");
             } else {
                 assert!(t.asymmetry() > 0.1, "{name} claimed not symmetric but is");
@@ -303,30 +290,31 @@ mod tests {
         }
     }
 
-    /// The order-3 condition of a symmetric Verlet composition (Yoshida 1990, eq. 4.5 for
-    /// m = 1..): sum g_i^3 = 0, and for order 6 and 8 also sum g_i^5 = 0 (Hairer, Lubich &
-    /// Wanner sec. V.3.2: the first condition beyond consistency). A wrong typed coefficient
-    /// fails this at the 1e-6 level; the tolerance covers Yoshida's 15 printed digits times
-    /// weights up to 2.5^5 ~ 1e2.
+    /// The order conditions of a symmetric Verlet composition beyond consistency (Yoshida,
+    /// Phys. Lett. A 150, 262 (1990), eq. 4.5; Hairer, Lubich & Wanner sec. V.3.2), for every
+    /// time-reversible composition of the registry up to its claimed order: sum g_i^3 = 0 for
+    /// order >= 4, also sum g_i^5 = 0 for order >= 6 and sum g_i^7 = 0 for order 8. A wrong
+    /// typed coefficient fails this at the 1e-6 level; the tolerance covers Yoshida's 15
+    /// printed digits times weights up to 2.5^5 ~ 1e2 (2.5^7 ~ 6e2 for the seventh powers).
     #[test]
     fn composition_order_conditions() {
-        for (name, t) in [
-            ("forest-ruth", forest_ruth::table()),
-            ("yoshida6", yoshida6::table()),
-            ("yoshida8", yoshida8::table()),
-        ] {
-            let s3: f64 = t.drifts.iter().map(|g| g.powi(3)).sum();
-            assert!(s3.abs() < 1e-12, "{name}: sum g^3 = {s3:e}");
+        let mut checked = 0;
+        for (info, t) in tables() {
+            if !(info.time_reversible && is_verlet_composition(&t)) {
+                continue;
+            }
+            let power_sum = |k: i32| t.drifts.iter().map(|g| g.powi(k)).sum::<f64>();
+            for (k, from_order, tol) in [(3, 4, 1e-12), (5, 6, 1e-12), (7, 8, 1e-11)] {
+                if info.order >= from_order {
+                    let sk = power_sum(k);
+                    assert!(sk.abs() < tol, "{}: sum g^{k} = {sk:e}", info.name);
+                }
+            }
+            checked += (info.order >= 4) as u32;
         }
-        for (name, t) in [
-            ("yoshida6", yoshida6::table()),
-            ("yoshida8", yoshida8::table()),
-        ] {
-            let s5: f64 = t.drifts.iter().map(|g| g.powi(5)).sum();
-            assert!(s5.abs() < 1e-12, "{name}: sum g^5 = {s5:e}");
-        }
-        let t = yoshida8::table();
-        let s7: f64 = t.drifts.iter().map(|g| g.powi(7)).sum();
-        assert!(s7.abs() < 1e-11, "yoshida8: sum g^7 = {s7:e}");
+        assert!(
+            checked >= 3,
+            "forest-ruth, yoshida6, yoshida8 are compositions"
+        );
     }
 }

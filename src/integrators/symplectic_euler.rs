@@ -8,7 +8,7 @@
 //! sec. I.1.2 and Theorem VI.3.3; de Vogelaere (1956).
 
 use super::splitting::{Splitting, SplittingMethod};
-use super::{MethodEntry, MethodInfo, Settings};
+use super::{MethodEntry, MethodInfo, Scheme, Settings, StepControl};
 
 pub const ENTRY: MethodEntry = MethodEntry {
     info: MethodInfo {
@@ -18,11 +18,12 @@ pub const ENTRY: MethodEntry = MethodEntry {
         order: 1,
         symplectic: true,
         time_reversible: false,
-        adaptive: false,
         implicit: false,
-        evals_per_step: 1,
+        step_control: StepControl::Fixed,
+        ..MethodInfo::DERIVED
     },
-    make: |s: &Settings| Box::new(SplittingMethod::new(&ENTRY.info, table(), s.dt)),
+    make: |s: &Settings| Box::new(SplittingMethod::new(ENTRY.registered(), table(), s.dt)),
+    scheme: Scheme::Splitting(table),
 };
 
 /// `K(1) D(1) K(0)`: the final zero kick only evaluates `a(x')` for `next.a`, which the next

@@ -15,11 +15,10 @@
 
 use super::active::ActiveRegion;
 use super::splitting::Splitting;
-use super::{Counters, Integrator, MethodEntry, MethodInfo, Settings, StepClock};
+use super::{FixedScheme, FixedStep, MethodEntry, MethodInfo, Scheme, Settings, StepControl};
 use crate::chain::forces::BLOCK;
 use crate::chain::law::{Hertz, Law, Power};
 use crate::chain::{Chain, ContactLaw};
-use crate::error::RunError;
 use crate::simd::Level;
 use crate::state::State;
 
@@ -31,11 +30,12 @@ pub const ENTRY: MethodEntry = MethodEntry {
         order: 2,
         symplectic: true,
         time_reversible: true,
-        adaptive: false,
         implicit: false,
-        evals_per_step: 1,
+        step_control: StepControl::Fixed,
+        ..MethodInfo::DERIVED
     },
     make: |s: &Settings| Box::new(VelocityVerlet::new(s.dt)),
+    scheme: Scheme::Splitting(table),
 };
 
 /// Velocity Verlet as a splitting table, `K(1/2) D(1) K(1/2)`: the fused step performs exactly
@@ -56,70 +56,55 @@ pub enum Path {
     Plain,
 }
 
-pub struct VelocityVerlet {
-    dt: f64,
+/// Velocity Verlet: [`VerletScheme`] in the fixed-step harness.
+pub type VelocityVerlet = FixedStep<VerletScheme>;
+
+/// One velocity-Verlet step computed along a [`Path`] (the scheme of [`VelocityVerlet`]).
+pub struct VerletScheme {
     path: Path,
-    clock: Option<StepClock>,
-    region: ActiveRegion,
     /// Contact forces of one block (kept here: zeroing a stack array every step costs more
     /// than the step itself when the active region is small).
     forces: Vec<f64>,
 }
 
 impl VelocityVerlet {
+    /// Velocity Verlet with step `dt`, fused at the widest SIMD level.
     pub fn new(dt: f64) -> Self {
         Self::with_path(dt, Path::Fused(crate::simd::level()))
     }
 
+    /// Velocity Verlet with step `dt` computed along `path`.
     pub fn with_path(dt: f64, path: Path) -> Self {
-        VelocityVerlet {
+        FixedStep::with_scheme(
+            ENTRY.registered(),
             dt,
-            path,
-            clock: None,
-            region: ActiveRegion::default(),
-            forces: vec![0.0; BLOCK + 1],
-        }
+            VerletScheme {
+                path,
+                forces: vec![0.0; BLOCK + 1],
+            },
+        )
     }
-}
 
-impl VelocityVerlet {
     /// Leading beads known to be exactly zero in the last state (skipped by the fused path).
     pub fn quiet_len(&self) -> usize {
-        self.region.quiet
+        self.region().quiet
     }
 }
 
-impl Integrator for VelocityVerlet {
-    fn info(&self) -> &'static MethodInfo {
-        &ENTRY.info
+impl FixedScheme for VerletScheme {
+    fn tracks_active(&self) -> bool {
+        matches!(self.path, Path::Fused(_))
     }
 
-    fn start(&mut self, _chain: &Chain, state: &State) -> Result<(), RunError> {
-        self.clock = Some(StepClock::new(state.t, self.dt));
-        self.region = ActiveRegion::start(state);
-        Ok(())
-    }
-
-    fn active_len(&self) -> Option<usize> {
-        match self.path {
-            Path::Fused(_) => Some(self.region.active),
-            Path::FusedFull(_) | Path::Plain => None,
-        }
-    }
-
-    fn step(
+    fn advance(
         &mut self,
         chain: &Chain,
+        h: f64,
         cur: &State,
         next: &mut State,
-        t_max: f64,
-        counters: &mut Counters,
-    ) -> Result<(), RunError> {
+        region: &mut ActiveRegion,
+    ) -> u64 {
         let n = chain.len();
-        if self.clock.is_none() {
-            self.start(chain, cur)?;
-        }
-        let (h, t_new) = self.clock.as_mut().unwrap().next_step(cur.t, t_max);
         match self.path {
             Path::Plain => plain_step(chain, h, cur, next),
             Path::FusedFull(level) => {
@@ -129,16 +114,13 @@ impl Integrator for VelocityVerlet {
                 // Only the first bead beyond the active region can start to move (its left
                 // neighbour pushes it); every bead after it sees unchanged zero-state forces.
                 // Likewise at the other end: beads before the last quiet one stay zero.
-                let (lo, hi) = (self.region.stage_start(), self.region.stage_end(n));
-                self.region.prepare_range(next, lo, hi);
+                let (lo, hi) = (region.stage_start(), region.stage_end(n));
+                region.prepare_range(next, lo, hi);
                 fused_range_at(level, chain, h, cur, next, lo, hi, &mut self.forces);
-                self.region.grow_range(&next.x, &next.v, &next.a, lo, hi);
+                region.grow_range(&next.x, &next.v, &next.a, lo, hi);
             }
         }
-        next.t = t_new;
-        counters.steps += 1;
-        counters.force_evaluations += 1;
-        Ok(())
+        1
     }
 }
 

@@ -7,7 +7,7 @@
 //! `w1 .. w7` are Yoshida's printed digits; `w0 = 1 - 2 (w1 + ... + w7)` (consistency).
 
 use super::splitting::{Splitting, SplittingMethod};
-use super::{MethodEntry, MethodInfo, Settings};
+use super::{MethodEntry, MethodInfo, Scheme, Settings, StepControl};
 
 pub const ENTRY: MethodEntry = MethodEntry {
     info: MethodInfo {
@@ -17,11 +17,12 @@ pub const ENTRY: MethodEntry = MethodEntry {
         order: 8,
         symplectic: true,
         time_reversible: true,
-        adaptive: false,
         implicit: false,
-        evals_per_step: 15,
+        step_control: StepControl::Fixed,
+        ..MethodInfo::DERIVED
     },
-    make: |s: &Settings| Box::new(SplittingMethod::new(&ENTRY.info, table(), s.dt)),
+    make: |s: &Settings| Box::new(SplittingMethod::new(ENTRY.registered(), table(), s.dt)),
+    scheme: Scheme::Splitting(table),
 };
 
 /// Yoshida (1990), Table 2, solution A: w1 .. w7.

@@ -8,11 +8,13 @@
 //! so no observable is quantised to the step grid.
 
 pub mod contacts;
-pub mod hermite;
 pub mod invariants;
 pub mod peaks;
 pub mod profiles;
 pub mod series;
+
+/// Kept so observer code can keep writing `hermite::`; the module lives in `numerics`.
+pub use crate::numerics::hermite;
 
 use crate::chain::Chain;
 use crate::state::State;
