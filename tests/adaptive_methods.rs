@@ -1,4 +1,4 @@
-//! The adaptive pairs of issue 9 (dopri5, dopri5-release, dop853, dop853-release, rkn64) and
+//! granchain's own adaptive methods: the embedded pairs (dopri5, dopri5-release, dop853, dop853-release, rkn64) and
 //! rk4-contact: honest work counts, two-body collision, agreement with velocity Verlet.
 
 mod common;
@@ -134,7 +134,7 @@ fn counts_add_up() {
     );
 }
 
-/// Two-body collision (physics.md 3), s in {0.1, 1, 10}: v2'/v to 1e-6, t_c to 1e-4,
+/// Two-body collision (docs/model.md, two-body collision), s in {0.1, 1, 10}: v2'/v to 1e-6, t_c to 1e-4,
 /// delta_max to 1e-6 (the criteria of tests/two_body_all.rs) at rtol 1e-9 (rk4-contact at
 /// h = 2e-7 s, the step plain rk4 needs there with margin).
 #[test]

@@ -16,6 +16,7 @@
 //! The reference itself: VV at 1e-9 differs from the converged high-order value by 5e-11.
 
 use granchain::config::Config;
+use granchain::integrators::MethodInfo;
 use granchain::run::run;
 use granchain::state::State;
 use std::time::Instant;
@@ -37,11 +38,14 @@ fn arrival(beads: usize, bead: usize, method: &str, dt: f64) -> f64 {
     out.peaks.first(bead - 1).unwrap().time
 }
 
-fn finest_dt(name: &str, fast: bool) -> f64 {
-    match name {
-        "velocity-verlet" | "leapfrog" => 1e-8,
-        "symplectic-euler" if fast => 5e-10,
-        "symplectic-euler" => 1e-9,
+/// The step per method, from its order (so a new method needs no edit here): order 1, 1e-9 s
+/// (5e-10 s for the fast variant); order 2, 1e-8 s; order 3 and up, 1e-7 s (module docs: the
+/// finest steps tested for symplectic Euler, the second-order and the high-order methods).
+fn finest_dt(info: &MethodInfo, fast: bool) -> f64 {
+    match info.order {
+        1 if fast => 5e-10,
+        1 => 1e-9,
+        2 => 1e-8,
         _ => 1e-7,
     }
 }
@@ -58,7 +62,7 @@ fn check(beads: usize, bead: usize, fast: bool) {
         .iter()
         .filter(|m| !m.info.adaptive && !m.info.implicit)
     {
-        let dt = finest_dt(m.info.name, fast);
+        let dt = finest_dt(&m.info, fast);
         let t1 = Instant::now();
         let t = arrival(beads, bead, m.info.name, dt);
         let rel = (t - t_ref) / t_ref;

@@ -4,7 +4,7 @@
 mod common;
 use common::*;
 use granchain::chain::Chain;
-use granchain::integrators::{Counters, MethodEntry, Settings, METHODS};
+use granchain::integrators::{Counters, MethodEntry, Scheme, Settings, StepControl, METHODS};
 use granchain::state::State;
 
 /// Momentum on the free paper chain (N = 20, gamma = 0.5, 1 m/s striker), 0.5 ms at
@@ -96,9 +96,12 @@ fn equal_work_dt(m: &MethodEntry) -> f64 {
 /// leapfrog 1.5e-5, symplectic Euler 1.8e-3, Forest-Ruth 2.2e-9, PEFRL 6.5e-10, Yoshida 6
 /// 4.7e-12, Yoshida 8 1.2e-8); RK4 grows linearly, quarters 2.9e-9, 5.8e-9, 8.7e-9, 1.2e-8
 /// (ratio 2.04); RKN4 drifts on top of an oscillation, 4.6e-10 .. 9.6e-10 (ratio 1.62).
-/// Asserted: symplectic ratio <= 1.25 (the brief's bound is 2) and no quarter more than
-/// 1.25x the first; RK4 ratio >= 1.8 and last quarter >= 3x the first; RKN4 ratio >= 1.4
-/// and last quarter >= 1.8x the first; for both, quarters increasing.
+/// Asserted, from the registry's properties (so a new method needs no edit here): a
+/// symplectic method has ratio <= 1.25 and no quarter more than 1.25x the first; a
+/// non-symplectic one drifts, quarters increasing, and how strongly follows the kind of its
+/// table: a Runge-Kutta method on `(x, v)` dissipates linearly from the start (ratio >= 1.8,
+/// last quarter >= 3x the first: RK4's measured strength), any other (a Nyström method's drift
+/// rides on an oscillation) ratio >= 1.4 and last quarter >= 1.8x the first (RKN4's).
 #[test]
 fn energy_bounded_for_symplectic_drifting_for_rk_smooth_walls() {
     let chain = paper_chain(8, 0.5)
@@ -125,10 +128,9 @@ fn energy_bounded_for_symplectic_drifting_for_rk_smooth_walls() {
             ratio <= 1.25 && q.iter().all(|&e| e <= 1.25 * q[0])
         } else {
             let increasing = q.windows(2).all(|w| w[1] > w[0]);
-            match m.info.name {
-                "rk4" => ratio >= 1.8 && q[3] >= 3.0 * q[0] && increasing,
-                "rkn4" => ratio >= 1.4 && q[3] >= 1.8 * q[0] && increasing,
-                other => panic!("no energy expectation stated for non-symplectic method {other}"),
+            match m.scheme {
+                Scheme::RungeKutta(_) => ratio >= 1.8 && q[3] >= 3.0 * q[0] && increasing,
+                _ => ratio >= 1.4 && q[3] >= 1.8 * q[0] && increasing,
             }
         };
         if !ok {
@@ -142,13 +144,14 @@ fn energy_bounded_for_symplectic_drifting_for_rk_smooth_walls() {
 /// precompression, 1 m/s striker, T = 15 ms. Contacts (wall contacts included) open and
 /// close; the VV run sees >= 45 wall-contact closings (asserted >= 20).
 ///
-/// Here backward error analysis does not apply (the force is only C^1), and physics.md 6
+/// Here backward error analysis does not apply (the force is only C^1), and
+/// docs/order-on-hertz-contacts.md
 /// says each contact event adds an O(h^{5/2}) error. For the second-order methods their own
 /// smooth O(h^2) energy oscillation dominates and stays bounded: measured ratios 0.77-1.21
-/// at dt x 1/4, 1, 4 of the equal-work step (asserted <= 2, the brief's criterion). For the
+/// at dt x 1/4, 1, 4 of the equal-work step (asserted <= 2, the criterion for "bounded"). For the
 /// methods of order >= 4 the event errors dominate and accumulate like a random walk: their
 /// ratio varies erratically with dt (measured 0.93-4.25: PEFRL 4.25 and Yoshida 6 2.68 at the
-/// equal-work step), so the brief's "bounded" criterion *fails* for them on this problem,
+/// equal-work step), so the "bounded" criterion *fails* for them on this problem,
 /// and RK4's h^4 dissipation is swamped too (1.2-2.4). That is reported, not asserted; for
 /// them the test only asserts the energy error stays below 5e-3 of the pulse energy (measured
 /// at most 1.2e-3, Yoshida 8, whose substeps of up to 2.45 h = 7.3 us cross contact onsets;
@@ -208,6 +211,11 @@ fn energy_on_non_smooth_walls() {
 /// 4-5e-13 in every quarter; asserted as below 5e-12 (10x the floor: any resolvable drift
 /// fails it). Its "drift" of 1.44 measured earlier was rounding noise: it vanished when the
 /// energy sum was re-associated.
+///
+/// The expectation follows from the registry (no edit for a new method): a method stepping
+/// in event windows (`StepControl::EventWindows`) the rounding floor; a tolerance-driven one
+/// of order >= 6 (dop853, rkn64) the bounded band; of lower order (bdf 5, dopri5 5, tsit45 4,
+/// esdirk34 3, tr-bdf2 2) the drift.
 #[test]
 fn energy_drifts_for_adaptive_smooth_walls() {
     let chain = paper_chain(8, 0.5)
@@ -243,13 +251,10 @@ fn energy_drifts_for_adaptive_smooth_walls() {
             "{:18} rtol 1e-8  quarters {:.2e} {:.2e} {:.2e} {:.2e}  second/first half {ratio:.2}  steps {}",
             m.info.name, q[0], q[1], q[2], q[3], c.steps
         );
-        let ok = match m.info.name {
-            "dop853" | "dop853-release" | "rkn64" => (0.8..=1.5).contains(&ratio),
-            "bdf" | "tr-bdf2" | "esdirk34" | "tsit45" | "dopri5" | "dopri5-release" => {
-                ratio > 1.0 && q[3] >= 1.5 * q[0]
-            }
-            "rk4-contact" => q.iter().all(|&e| e < 5e-12),
-            other => panic!("no energy expectation stated for adaptive method {other}"),
+        let ok = match m.info.step_control {
+            StepControl::EventWindows => q.iter().all(|&e| e < 5e-12),
+            _ if m.info.order >= 6 => (0.8..=1.5).contains(&ratio),
+            _ => ratio > 1.0 && q[3] >= 1.5 * q[0],
         };
         if !ok {
             failures.push(format!("{}: quarters {q:?}, ratio {ratio:.2}", m.info.name));

@@ -1,4 +1,4 @@
-//! diffsol's solvers behind the `Integrator` trait (issue 3, deliverable 3): physics, work
+//! diffsol's solvers behind the `Integrator` trait: physics, work
 //! counters and agreement with velocity Verlet.
 
 use granchain::chain::{Chain, ChainBuilder, Material};
@@ -113,9 +113,9 @@ fn registered_with_their_properties() {
     }
 }
 
-/// Two-body collision (physics.md 3): masses m and s m, striker at v = 1 m/s. After the contact
+/// Two-body collision (docs/model.md, two-body collision): masses m and s m, striker at v = 1 m/s. After the contact
 /// v2 = 2 v / (1 + s), v1 = (1 - s) v / (1 + s); the contact lasts t_c = 2.943275 delta_max / v
-/// with delta_max = (5 mu v^2 / (4 k))^{2/5} (2.943275 to the 20 digits of physics.md 3, whose
+/// with delta_max = (5 mu v^2 / (4 k))^{2/5} (2.943275 to the 20 digits of docs/model.md, whose
 /// 7 digits alone are 6e-8 off).
 ///
 /// Tolerance: each accepted step keeps its local error below rtol in the weighted RMS norm over
@@ -213,7 +213,7 @@ fn momentum_is_conserved_to_round_off() {
 ///   estimate, so rhs calls = Newton iterations + 2; each Jacobian is built from 3 products
 ///   with the 3 colours of the tridiagonal pattern, plus one probe product at the start, so
 ///   Jacobian-vector products = 3 J + 1 (a sparsity probe that missed the contacts, pitfall 2 of
-///   deps.md, would give 1 colour); Jacobians and LU setups > 0, LU >= Jacobians;
+///   docs/numerics.md, would give 1 colour); Jacobians and LU setups > 0, LU >= Jacobians;
 /// - tsit45: 7 stages with first-same-as-last, so 6 rhs calls per attempt (accepted or
 ///   rejected) plus 2 for the initial step, no Newton iteration, no Jacobian, no LU.
 #[test]
@@ -345,7 +345,7 @@ fn solver_errors_are_mapped() {
 /// Measured relative errors of BDF: 8.3e-6 (rtol 1e-8), 1.24e-7 (1e-10), 1.35e-8 (1e-11),
 /// 1.4e-9 (1e-12): proportional to rtol below 1e-10. So rtol 1e-10 does NOT reach the issue's
 /// 1e-7 on this chain (the weighted RMS norm over 800 states holds the few beads of the pulse
-/// loosely, deps.md 1 pitfall 3); rtol 1e-11 does. Asserted: rtol 1e-10 within 2e-7, rtol
+/// loosely, docs/numerics.md, tolerances); rtol 1e-11 does. Asserted: rtol 1e-10 within 2e-7, rtol
 /// 1e-11 within 1e-7, and the error falling at least 5-fold from 1e-10 to 1e-11.
 #[test]
 #[ignore = "slow: ~35 s (velocity Verlet at dt = 1e-9 on N = 400)"]

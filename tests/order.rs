@@ -20,7 +20,8 @@
 //! the nominal order. The dt range is chosen per method so that the smallest error sits at
 //! least 100x above the round-off floor (~5e-14, the reference's own level) and the largest in
 //! the asymptotic range: 4e-6 .. 1e-6 s for all methods but Yoshida 8, which reaches round-off
-//! there and uses 5.66e-6 .. 1.41e-6 s (errors 3.5e-7 .. 4.9e-12).
+//! there and uses 5.66e-6 .. 1.41e-6 s (errors 3.5e-7 .. 4.9e-12); the range is chosen by
+//! order (`dts_for`), so order 8 and up take the larger one.
 
 mod common;
 use common::*;
@@ -30,10 +31,14 @@ const F0: f64 = 1000.0;
 const V1: f64 = 0.01;
 const T_END: f64 = 4e-4;
 
-fn dts_for(name: &str) -> Vec<f64> {
-    match name {
-        "yoshida8" => geometric(4.0 * 2f64.sqrt() * 1e-6, 2f64.sqrt() * 1e-6, 5),
-        _ => geometric(4e-6, 1e-6, 5),
+/// The dt range of a method, from its order (so a new method needs no edit here): 4e-6 ..
+/// 1e-6 s; an order-8 method reaches the round-off floor there, so from order 8 on the range
+/// is a factor sqrt(2) larger (module docs).
+fn dts_for(order: u32) -> Vec<f64> {
+    if order >= 8 {
+        geometric(4.0 * 2f64.sqrt() * 1e-6, 2f64.sqrt() * 1e-6, 5)
+    } else {
+        geometric(4e-6, 1e-6, 5)
     }
 }
 
@@ -87,7 +92,7 @@ fn observed_order_on_smooth_problem() {
     let mut failures = Vec::new();
     for m in fixed_step_methods() {
         let name = m.info.name;
-        let dts = dts_for(name);
+        let dts = dts_for(m.info.order);
         let errs: Vec<f64> = dts
             .iter()
             .map(|&dt| state_error(&run(&chain, &s0, name, dt), &reference, V1))

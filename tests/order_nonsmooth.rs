@@ -1,7 +1,7 @@
 //! Observed order on the non-smooth paper chain (no precompression): what the methods really
 //! achieve when contacts open and close.
 //!
-//! Why the order drops (physics.md section 6): `F = k d_+^{3/2}` is C^1 but not C^2 at
+//! Why the order drops (docs/order-on-hertz-contacts.md): `F = k d_+^{3/2}` is C^1 but not C^2 at
 //! d = 0. Along a trajectory a contact closing at t0 has d ~ v (t - t0), so the acceleration
 //! contains `(t - t0)_+^{3/2}`; a step containing an onset or a release integrates that
 //! non-polynomial term with a local velocity error O(h^{5/2}), whatever the method's

@@ -5,7 +5,9 @@
 mod common;
 use common::*;
 use granchain::integrators::splitting::SplittingMethod;
-use granchain::integrators::{find, velocity_verlet, Counters, Integrator, METHODS};
+use granchain::integrators::{
+    find, velocity_verlet, Counters, Integrator, Scheme, StepControl, METHODS,
+};
 use granchain::state::State;
 
 #[test]
@@ -55,6 +57,51 @@ fn names_unique_and_documented() {
             "{expected} missing from the registry"
         );
     }
+}
+
+/// The facts the registry derives agree with the tables they come from, and every
+/// fixed-step method carries its table (so the table-driven checks cannot skip it).
+#[test]
+fn derived_facts_follow_from_the_tables() {
+    for m in METHODS {
+        let i = &m.info;
+        assert_eq!(
+            i.adaptive,
+            i.step_control.adaptive(),
+            "{}: adaptive",
+            i.name
+        );
+        match m.scheme {
+            Scheme::Splitting(t) => {
+                assert_eq!(i.evals_per_step, t().drifts.len() as u32, "{}", i.name)
+            }
+            Scheme::RungeKutta(t) => {
+                assert_eq!(i.evals_per_step, t().stages() as u32, "{}", i.name)
+            }
+            Scheme::Nystrom(t) => assert_eq!(i.evals_per_step, t().stages() as u32, "{}", i.name),
+            Scheme::EmbeddedPair(p) => {
+                assert_eq!(i.order, p().order, "{}: order from the pair", i.name);
+                assert_eq!(i.step_control, StepControl::Adaptive, "{}", i.name);
+            }
+            Scheme::Opaque => assert!(
+                i.step_control != StepControl::Fixed,
+                "{}: a fixed-step method must register its table",
+                i.name
+            ),
+        }
+        // The method reports the registered description, derived fields included.
+        let made = (m.make)(&settings(1e-7));
+        assert!(
+            std::ptr::eq(made.info(), i),
+            "{}: info() is the registry's",
+            i.name
+        );
+    }
+    // rk4-contact is driven by dt but its step sequence depends on the solution: it keeps
+    // `adaptive` (study, advise, validation and the stability check treat it as before).
+    let rc = find("rk4-contact").unwrap();
+    assert_eq!(rc.info.step_control, StepControl::EventWindows);
+    assert!(rc.info.adaptive && rc.info.evals_per_step == 0);
 }
 
 /// Every fixed-step method over 101 steps on a pulse in the paper chain (N = 16, dt = 1e-7):

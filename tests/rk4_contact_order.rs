@@ -1,12 +1,12 @@
-//! Observed order of `rk4-contact` across contact events (target of issue 9: >= 3.5), beside
-//! plain `rk4` (capped near 2.5, physics.md 6), on
+//! Observed order of `rk4-contact` across contact events (target: >= 3.5), beside
+//! plain `rk4` (capped near 2.5, docs/order-on-hertz-contacts.md), on
 //! (a) the two-body collision of two of the paper's heavy beads with the release inside the
-//!     run (T = 4 T0 > t_c = 2.44 T0), against the exact solution (physics.md 3): after the
+//!     run (T = 4 T0 > t_c = 2.44 T0), against the exact solution (docs/model.md, two-body collision): after the
 //!     release both beads move freely from the common position `v t_c / (1 + s)`;
 //! (b) the paper chain (gamma 0.5), N = 12, T = 0.9 ms = 14 T0 (the problem of
 //!     tests/order_nonsmooth.rs), against a tight dop853 run checked against rkn64.
 //! Error: `max|dx| / max|x_ref| + max|dv| / v1` at T (tests/common `state_error`). Order:
-//! least-squares slope of log(err) against log(h) over many step sizes (contact-aware.md:
+//! least-squares slope of log(err) against log(h) over many step sizes (docs/numerics.md, rk4-contact:
 //! 31 sizes from 0.1 to 0.00316 T0; here 21 over the same 1.5 decades, to stay fast).
 
 mod common;
@@ -40,7 +40,7 @@ fn integrate(
     (cur, c)
 }
 
-/// Natural time T0 = (m/k)^{2/5} v^{-1/5} of the striker (physics.md 7).
+/// Natural time T0 = (m/k)^{2/5} v^{-1/5} of the striker (docs/model.md, time scales).
 fn t0(chain: &Chain, v: f64) -> f64 {
     (chain.mass[0] / chain.stiffness[0]).powf(0.4) * v.powf(-0.2)
 }

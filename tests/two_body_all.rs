@@ -1,21 +1,25 @@
-//! Exact two-body Hertz collision (physics.md 3) for every method: masses m and s m,
+//! Exact two-body Hertz collision (docs/model.md, two-body collision) for every method: masses m and s m,
 //! striker at v = 1 m/s, struck bead at rest.
 //!
 //! Theory: v2'/v = 2/(1+s); contact duration t_c = 2 I delta_max / v with
-//! 2I = 2.9432751843 (physics.md 3; the brief's 2.943275 differs by 6e-8 relative, far below
-//! the 1e-4 criterion); delta_max = (5 mu v^2 / (4 k))^{2/5}, mu = s m / (1 + s).
-//! Criteria (the brief): v2'/v to 1e-6, t_c to 1e-4, delta_max to 1e-6, all relative.
+//! 2I = 2.9432751843 (docs/model.md, two-body collision; the often quoted 2.943275 differs by
+//! 6e-8 relative, far below the 1e-4 criterion); delta_max = (5 mu v^2 / (4 k))^{2/5}, mu = s m / (1 + s).
+//! Criteria: v2'/v to 1e-6, t_c to 1e-4, delta_max to 1e-6, all relative.
 //! Release time and max overlap come from `observe.contacts` (Hermite interpolation of the
 //! overlap inside the step), so they are not quantised to the step grid.
 //!
-//! The step per method (`dt_for`), from a scan over dt in {1e-6, 5e-7, 2e-7, 1e-7, 5e-8} s:
-//! the largest step passing all three criteria for all five s with a margin of >= 1.5x.
+//! The step per method (`dt_for`), derived from the registry so that a new method needs no
+//! edit here: order 1 or 2, 5e-8 s; order 3 and up, 2e-7 s. A scan over dt in {1e-6, 5e-7,
+//! 2e-7, 1e-7, 5e-8} s gave these as the largest steps at which every method of the class
+//! passes all three criteria for all five s with a margin of >= 1.5x:
 //! - velocity-verlet, leapfrog, symplectic-euler: 5e-8 s. Their d_max error is O(h^2) and
 //!   binds: at 1e-7 VV passes with 1.3x margin (7.5e-7 at s = 0.1) and leapfrog fails
 //!   (1.5e-6); at 5e-8 the worst is 3.7e-7 (leapfrog, s = 0.1).
 //! - forest-ruth, yoshida8: 2e-7 s (at 5e-7 v2 misses: 1.1e-6 and 8e-6 at s = 0.1); worst at
 //!   2e-7: Yoshida 8 d_max 6.6e-7, s = 0.1.
-//! - pefrl, yoshida6, rk4, rkn4: 5e-7 s (they pass at 1e-6 too); worst 2.2e-7 (PEFRL v2).
+//! - pefrl, pefrl-velocity, yoshida6, rk4, rkn4 pass at 5e-7 s (and at 1e-6 too; worst 2.2e-7,
+//!   PEFRL v2): the rule's 2e-7 would test them more leniently than before, so they keep the
+//!   measured 5e-7 ([`MEASURED`]; a larger step is the stronger test).
 //!
 //! The contact duration is never binding: its worst error is 2e-7 against the 1e-4 asked.
 //! The light striker partner (s = 0.1, shortest contact, 79 us) is always the hardest case.
@@ -23,17 +27,27 @@
 mod common;
 use common::*;
 use granchain::chain::ChainBuilder;
+use granchain::integrators::MethodInfo;
 use granchain::run::{run, Observe, Stop};
 
 const V: f64 = 1.0;
 const TWO_I: f64 = 2.943_275_184_324_704_7;
 
-/// Time step used for each method, s.
-fn dt_for(name: &str) -> f64 {
-    match name {
-        "velocity-verlet" | "leapfrog" | "symplectic-euler" => 5e-8,
-        "forest-ruth" | "yoshida8" => 2e-7,
-        _ => 5e-7, // pefrl, yoshida6, rk4, rkn4
+/// Methods measured to pass at a larger step than the rule gives (module docs).
+const MEASURED: &[(&str, f64)] = &[
+    ("pefrl", 5e-7),
+    ("pefrl-velocity", 5e-7),
+    ("yoshida6", 5e-7),
+    ("rk4", 5e-7),
+    ("rkn4", 5e-7),
+];
+
+/// Time step used for a method, s: the measured one, else the rule by order (module docs).
+fn dt_for(info: &MethodInfo) -> f64 {
+    match MEASURED.iter().find(|(name, _)| *name == info.name) {
+        Some(&(_, dt)) => dt,
+        None if info.order <= 2 => 5e-8,
+        None => 2e-7,
     }
 }
 
@@ -44,7 +58,7 @@ fn two_body_collision_every_method() {
         String::from("method             dt       s     err v2/v    err t_c     err d_max\n");
     let mut failures = Vec::new();
     for meth in fixed_step_methods() {
-        let dt = dt_for(meth.info.name);
+        let dt = dt_for(&meth.info);
         for s in [0.1, 0.5, 1.0, 2.0, 10.0] {
             let chain = ChainBuilder::explicit(vec![m, s * m], vec![RADIUS; 2], vec![STEEL; 2])
                 .build()

@@ -13,7 +13,7 @@
 //! `y' = [v; a(x)]` with `a` = [`Chain::accelerations`]. Its Jacobian is
 //! `[[0, I], [J_a, 0]]` with `J_a` the tridiagonal force Jacobian, given to diffsol as the
 //! Jacobian-vector product [`Chain::jacobian_mul`] (branch-free, so diffsol's NaN sparsity probe
-//! at t0 sees every contact even though they all start open, deps.md 1, pitfall 2). The matrix
+//! at t0 sees every contact even though they all start open; docs/numerics.md, diffsol adapter). The matrix
 //! type is `FaerSparseMat` with `FaerSparseLU`: the Newton matrix `I - h gamma J` has
 //! 2N + N + (3N - 2) non-zeros and a sparse LU linear in N, where a dense 2N x 2N LU would cost (2N)^3 / 3 per factorisation (50 M flops at
 //! N = 400, every setup). Every solver uses the same problem type, so the build compiles one
@@ -25,14 +25,14 @@
 //! `atol_i + rtol |y_i|`. `Settings::rtol` is used as is. `Settings::atol` is the absolute
 //! tolerance of the displacements, m; when it is `None` it is `rtol * delta_max`, with
 //! `delta_max` the maximum overlap of the two-body collision of the fastest bead with its
-//! neighbour (physics.md 3: `delta_max = ((n+1) mu v^2 / (2 k))^{1/(n+1)}`). The velocity
+//! neighbour (docs/model.md, two-body collision: `delta_max = ((n+1) mu v^2 / (2 k))^{1/(n+1)}`). The velocity
 //! tolerance is `atol_v = atol_x / T` with `T = delta_max / v` the collision's own time
 //! scale, so both halves of the state are held to the same fraction of their natural scale
-//! (`v` for velocities, `delta_max` for displacements). With the brief's `T0 = (m/k)^{2/5}
+//! (`v` for velocities, `delta_max` for displacements). With the natural time `T0 = (m/k)^{2/5}
 //! v^{-1/5}` instead, atol_v would be (5/8)^{2/5} = 0.83 times this value for two equal
 //! beads: the same scale up to a constant of order one. Because the norm is an RMS over all
 //! beads, a pulse that occupies a few beads of a long chain is held less tightly than the same
-//! rtol suggests (deps.md 1, pitfall 3); compare methods at equal chain length.
+//! rtol suggests (docs/numerics.md, tolerances); compare methods at equal chain length.
 //!
 //! # Steps and dense output
 //!

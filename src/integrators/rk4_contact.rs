@@ -1,6 +1,6 @@
 //! Contact-aware RK4 (`rk4-contact`): classical RK4 that recovers its fourth order across the
-//! non-smooth contact events of a Hertz chain (physics.md 6; the method "rk4ca" of
-//! shared/reference/contact-aware.md, ideas 1-3 there).
+//! non-smooth contact events of a Hertz chain (docs/order-on-hertz-contacts.md; the engine is
+//! described in docs/numerics.md, rk4-contact).
 //!
 //! Why: `F = k d_+^{3/2}` makes the acceleration behave like `|t - t_e|^{3/2}` on one side of
 //! each event `t_e` (a contact closing from open, or releasing), so every step straddling or
@@ -9,8 +9,8 @@
 //! 1. **Event location.** After every step each contact is checked for a sign change of its
 //!    overlap (`> 0` to `<= 0`: release; `< 0` to `> 0`: closing of an open contact; a contact
 //!    at exactly zero overlap and rest, like those ahead of the pulse in a chain that starts
-//!    touching, is not an event: its precursor rises smoothly, physics note of
-//!    contact-aware.md). The crossing is first estimated from the cubic Hermite of the overlap
+//!    touching, is not an event: its precursor rises smoothly, docs/numerics.md,
+//!    rk4-contact). The crossing is first estimated from the cubic Hermite of the overlap
 //!    on the step, then refined by up to two Newton corrections `t_e -= d(t_e) / d'(t_e)`,
 //!    each re-integrating the window before the event.
 //! 2. **Graded windows.** The windows `[t_e - W, t_e]` and `[t_e, t_e + W]` are integrated with
@@ -25,8 +25,8 @@
 //!    before `t_e - W`.
 //!
 //! `D = 0.3 delta_max / v` (the striker's two-body collision time scale,
-//! [`super::scales::CollisionScales`]), about 0.25 T0, the value contact-aware.md
-//! found to give order 4.0-4.4. `h` is `settings.dt`.
+//! [`super::scales::CollisionScales`]), about 0.25 T0, a window width that gives
+//! order 4 (tests/rk4_contact_order.rs). `h` is `settings.dt`.
 //!
 //! Cost and counts: 4 force evaluations per RK4 step or s-step (stage 1 reuses the previous
 //! end acceleration, as `rk4`); every step that is rolled back counts in `rejected_steps` and
@@ -49,7 +49,7 @@ pub const ENTRY: MethodEntry = MethodEntry {
     info: MethodInfo {
         name: "rk4-contact",
         summary: "RK4 with contact-event location and s = sqrt|t - te| graded windows (order 4 across contacts; small chains)",
-        citation: "contact-aware.md (granchain shared reference); event location: Shampine & Thompson, Comput. Math. Appl. 39, 43 (2000)",
+        citation: "granchain, docs/numerics.md (rk4-contact); event location: Shampine & Thompson, Comput. Math. Appl. 39, 43 (2000)",
         order: 4,
         symplectic: false,
         time_reversible: false,

@@ -9,7 +9,7 @@ use granchain::integrators::{Counters, MethodEntry, Settings, METHODS};
 use granchain::run::{self, Observe, RunOutput, Stop};
 use granchain::state::State;
 
-/// The paper's steel (physics.md 1.3).
+/// The paper's steel (docs/model.md).
 pub const STEEL: Material = Material {
     youngs_modulus: 193e9,
     poisson_ratio: 0.3,
@@ -87,13 +87,7 @@ pub fn state_error(s: &State, r: &State, v_scale: f64) -> f64 {
 
 /// Least-squares slope of `log e` against `log dt`, using the actual dt values.
 pub fn lsq_slope(dts: &[f64], errs: &[f64]) -> f64 {
-    let xs: Vec<f64> = dts.iter().map(|d| d.ln()).collect();
-    let ys: Vec<f64> = errs.iter().map(|e| e.ln()).collect();
-    let n = xs.len() as f64;
-    let (mx, my) = (xs.iter().sum::<f64>() / n, ys.iter().sum::<f64>() / n);
-    let sxy: f64 = xs.iter().zip(&ys).map(|(x, y)| (x - mx) * (y - my)).sum();
-    let sxx: f64 = xs.iter().map(|x| (x - mx) * (x - mx)).sum();
-    sxy / sxx
+    granchain::numerics::fit::log_log_slope(dts, errs)
 }
 
 /// Orders between neighbouring dt values, `ln(e_i/e_{i+1}) / ln(dt_i/dt_{i+1})`.

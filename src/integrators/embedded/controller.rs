@@ -1,0 +1,86 @@
+//! The step-size controller: the factor from an error norm, and the loop of attempts that
+//! takes one accepted internal step (with the optional landing on a release).
+
+use super::Embedded;
+use crate::chain::Chain;
+use crate::integrators::Counters;
+
+impl Embedded {
+    /// Step-size factor from an error norm.
+    pub(super) fn factor(&self, err: f64) -> f64 {
+        let q = self.pair.embedded_order.min(self.pair.order) as f64;
+        let f = if err > 0.0 {
+            0.9 * err.powf(-1.0 / (q + 1.0))
+        } else {
+            self.pair.fac_max
+        };
+        let max = if self.after_reject {
+            1.0
+        } else {
+            self.pair.fac_max
+        };
+        f.clamp(self.pair.fac_min, max)
+    }
+
+    /// Take one accepted internal step from (x0, v0, fs[0]) at `t0`, ending at `t_max` at the
+    /// latest; leaves it in `end`.
+    pub(super) fn internal_step(&mut self, chain: &Chain, t_max: f64, counters: &mut Counters) {
+        let mut landing_done = false;
+        loop {
+            let room = t_max - self.t0;
+            let clipped = self.h >= room;
+            let h = if clipped { room } else { self.h };
+            let err = self.attempt(chain, h, counters);
+            if err <= 1.0 {
+                self.finish(chain, h, counters);
+                let fac = self.factor(err);
+                if self.opts.land_releases && !landing_done {
+                    if let Some((th, i)) = self.first_release(chain, h) {
+                        if th > 1e-9 && th < 1.0 - 1e-9 {
+                            // Discard and retake the step to end on the release.
+                            counters.rejected_steps += 1;
+                            self.stats.landings += 1;
+                            landing_done = true;
+                            let hn = self.h.max(h * fac);
+                            let hl = th * h;
+                            let err = self.attempt(chain, hl, counters);
+                            if err <= 1.0 {
+                                self.finish(chain, hl, counters);
+                                self.landed = Some(i);
+                                self.h = hn;
+                                self.after_reject = false;
+                                break;
+                            }
+                            counters.rejected_steps += 1;
+                            self.stats.error_rejections += 1;
+                            self.after_reject = true;
+                            self.h = hl * self.factor(err);
+                            continue;
+                        }
+                    }
+                    self.landed = None;
+                }
+                if !clipped || h * fac > self.h {
+                    self.h = h * fac;
+                }
+                self.after_reject = false;
+                break;
+            }
+            counters.rejected_steps += 1;
+            self.stats.error_rejections += 1;
+            let f = self.factor(err);
+            self.after_reject = true;
+            self.h = h * f;
+            if self.h.is_nan() || self.h <= 0.0 || self.t0 + self.h == self.t0 {
+                // Step underflow: accept what we have rather than loop forever (reported by
+                // the health checks if it goes wrong).
+                self.h = h;
+                self.finish(chain, h, counters);
+                self.after_reject = false;
+                break;
+            }
+        }
+        counters.steps += 1;
+        self.stats.accepted += 1;
+    }
+}

@@ -1,0 +1,471 @@
+//! Adaptive embedded Runge-Kutta(-Nyström) pairs for `x'' = a(x)`, in granchain's hot-loop
+//! style: flat arrays, one pass per stage weight, no allocation in `step`, FSAL, every force
+//! evaluation counted (rejected attempts included).
+//!
+//! By concern: [`NystromPair`] (`pair`, the coefficients), `controller` (step-size factor
+//! and the loop of attempts), `norm` (the error norm), `dense` (the quintic Hermite handed to
+//! the observers), `release` (landing on contact releases), `blocks` (the per-bead sweeps in
+//! register blocks); this file holds the engine's state, one attempt and the
+//! [`Integrator`] implementation.
+//!
+//! # One engine for RK and RKN pairs
+//!
+//! An explicit Runge-Kutta method `(A, b, bhat)` applied to `(x, v)' = (v, a(x))` has stage
+//! positions `X_i = x + c_i h v + h^2 sum_k (A^2)_ik F_k` and ends at
+//! `x' = x + h v + h^2 sum_k (bA)_k F_k`, `v' = v + h sum_k b_k F_k` (substitute the stage
+//! velocities `V_j = v + h sum_k a_jk F_k`). So every RK pair *is* a Runge-Kutta-Nyström pair
+//! with `abar = A^2`, position weights `bA` and velocity weights `b` ([`NystromPair::from_rk`]);
+//! native RKN pairs (Dormand, El-Mikkawy & Prince) come with their own `abar`. The engine only
+//! stores the stage accelerations `F_k` (no stage velocities).
+//!
+//! # Work per attempt (the count `tests/adaptive_methods.rs` checks exactly)
+//!
+//! Every pair here has `c_1 = 0` (stage 1 is `a(x)`, the previous step's end acceleration:
+//! free) and a last stage at `x'` itself (FSAL: `c_s = 1`, `abar_s = ` position weights), whose
+//! value is `a(x')`, the end acceleration the state must carry anyway. An attempt costs the
+//! `s - 2` middle stages, plus the last one when the error estimate needs it (Dormand-Prince
+//! 5(4)) or when the step is accepted. Hence, with `A` accepted and `R` rejected attempts:
+//! `evaluations = (s - 1) A + (s - 1 - [error does not use stage s]) R` (an attempt discarded
+//! to land on a release, counted in `rejected_steps`, was complete and costs `s - 1`). Observer
+//! sub-steps cost no evaluation (below), unless `Options::substep_forces` asks for one each.
+//!
+//! # Error norm and tolerances
+//!
+//! Weighted RMS over all 2N components, as diffsol's (and Hairer's) controllers:
+//! `err^2 = 1/(2N) sum_j [(ex_j / sx_j)^2 + (ev_j / sv_j)^2]`, with
+//! `sx_j = atol_x + rtol max(|x_j|, |x'_j|)` and `sv_j = atol_v + rtol max(|v_j|, |v'_j|)`.
+//! `atol_x, atol_v` come from [`super::scales::tolerances`], the same as for the
+//! diffsol methods: `atol_x = settings.atol` or `rtol delta_max` (two-body maximum overlap of
+//! the fastest bead with its neighbour), `atol_v = atol_x / (delta_max / v)` = `rtol v` by
+//! default, i.e. each half of the state is held to the same fraction of its natural scale.
+//! DOP853 combines its 5th- and 3rd-order estimates as Hairer does:
+//! `err = e5^2 / sqrt(e5^2 + 0.01 e3^2)` (both as RMS).
+//!
+//! # Controller
+//!
+//! `h_new = h min(fac_max, max(fac_min, 0.9 err^{-1/(q+1)}))`, `q` the lower order of the
+//! pair; after a rejection the factor is capped at 1 for the next proposal (no growth right
+//! after a rejection). The first step is `settings.dt`. A step shortened to land on `t_max`
+//! does not shrink the next proposal.
+//!
+//! # What the observers see
+//!
+//! Observers interpolate each step they are given with cubic Hermite polynomials from
+//! `(x, v, a)` at both ends. Over a long step of a high-order pair that cubic is much less
+//! accurate than the step. So each accepted step is handed over as `m` sub-steps whose inner
+//! ends are points of the quintic Hermite interpolant of the step (from `x, v, a` at both ends;
+//! order 6 in the positions, 5 in the velocities, 4 in the accelerations; no extra stages).
+//! Substituting the step's own `x1 - x0 - h v0 = h^2 sum bx_k F_k` and
+//! `h (v1 - v0) = h^2 sum bv_k F_k`, the quintic is written in *stage form*,
+//! `x = x0 + theta h v0 + h^2 sum wx_k F_k`, `v = v0 + h sum wv_k F_k`, `a = sum wa_k F_k`:
+//! the same polynomial, but without the `1/h` and `1/h^2` that amplify the rounding of
+//! `x1 - x0`, so a bead in free flight (all its `F_k` exactly zero) interpolates to exactly
+//! `a = 0` and the zero region ahead of the pulse stays exactly zero.
+//!
+//! An inner point's `a` is the quintic's second derivative, not `accelerations(x)`
+//! (`Integrator::interpolated()` is true for it). What reads it: the peak observer (the sign
+//! change of `a` marks a velocity maximum, and `a` is `dv/dt` of its cubic), the series and
+//! snapshot observers (`dv/dt` of their cubics); the invariants are not sampled there (the
+//! driver skips interpolated points), the contacts observer reads `x` and `v` only, and no
+//! caller reads `final_state.a` (a run stopped on a peak may end on an inner point). Against
+//! a fresh force evaluation per inner point (`Options::substep_forces`) this gives first-peak
+//! errors of the same size for fewer evaluations. One exception:
+//! where a bead's velocity is below its absolute tolerance `atol_v` at both ends (the
+//! precursor ahead of the pulse, which grows by orders of magnitude inside one step and which
+//! the controller does not resolve), the quintic's `a` is not sign-faithful (its weight of the
+//! last stage is negative at mid-step) and would hand the peak observer spurious "maxima";
+//! there `a` is interpolated linearly between the ends, which keeps its sign.
+//!
+//! `m` is chosen per step (`substeps = 0`, the default): the cubic and the quintic are
+//! compared at the step's midpoint in the step's own error norm (weighted RMS over the 2N
+//! components, the same weights and tolerances as the controller), and `m = ceil(d^{1/4})`
+//! (the cubic's error falls as `m^-4`), at most 16; or fixed by the constructor. The RMS
+//! comparison matches the step's own accuracy; a max-norm one would be stricter by about the
+//! square root of the number of beads the pulse spans and hand out several times more
+//! sub-steps for no gain in the first-peak errors.
+//!
+//! # Release landing (option)
+//!
+//! With `land_releases`, an accepted step in which some contact's overlap falls through zero
+//! (a release, or a re-opening in a scattered tail) is discarded (counted as rejected, its
+//! evaluations counted) and retaken shorter so that it ends at the earliest such root of the
+//! quintic Hermite of the overlap. The next step then starts on the kink instead of straddling
+//! it.
+
+// The per-bead loops index several arrays of one length at once; plain indices keep them
+// readable and vectorise as well as zips.
+#![allow(clippy::needless_range_loop)]
+
+mod blocks;
+mod controller;
+mod dense;
+mod norm;
+mod pair;
+mod release;
+
+pub use dense::{quintic_basis, quintic_basis_dd};
+pub use pair::NystromPair;
+pub use release::quintic_falling_zero;
+
+use crate::integrators::active::ActiveRegion;
+use crate::integrators::scales::tolerances;
+use crate::integrators::{Counters, Integrator, MethodInfo, Settings};
+use blocks::positions;
+use dense::dense_point;
+
+use crate::chain::Chain;
+use crate::error::RunError;
+use crate::state::State;
+
+/// Options of the engine (default: sub-steps chosen per step, no landing).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Options {
+    /// Observer sub-steps per accepted step; 0 chooses them per step (see module docs).
+    pub substeps: u32,
+    /// End steps on contact releases.
+    pub land_releases: bool,
+    /// Sweep every bead in every stage (no active region); the same bits, slower. For the
+    /// test that compares the two.
+    pub full_sweep: bool,
+    /// Give each inner sub-step point `a = accelerations(x)` (one counted force evaluation
+    /// each) instead of the quintic's second derivative (module docs). For the study that
+    /// compares the two.
+    pub substep_forces: bool,
+}
+
+/// Statistics the counters do not hold.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct EngineStats {
+    /// Accepted steps (internal, not sub-steps).
+    pub accepted: u64,
+    /// Attempts rejected by the error test.
+    pub error_rejections: u64,
+    /// Accepted attempts discarded to land on a release.
+    pub landings: u64,
+    /// Evaluations for observer sub-steps.
+    pub substep_evaluations: u64,
+    /// Observer sub-steps handed out beyond the step ends.
+    pub substeps: u64,
+}
+
+/// An embedded pair behind the [`Integrator`] trait.
+pub struct Embedded {
+    info: &'static MethodInfo,
+    pair: NystromPair,
+    settings: Settings,
+    opts: Options,
+    n: usize,
+    atol_x: f64,
+    atol_v: f64,
+    /// Proposed next step size.
+    h: f64,
+    /// The previous attempt was rejected (no growth).
+    after_reject: bool,
+    /// Stage accelerations, stage-major (`s * n`).
+    fs: Vec<f64>,
+    /// Stage position scratch.
+    xs: Vec<f64>,
+    /// Start of the current step.
+    x0: Vec<f64>,
+    v0: Vec<f64>,
+    t0: f64,
+    /// End of the current step (a = last stage).
+    end: State,
+    /// Sub-step bookkeeping: `step_substeps` for the current step, `substeps_handed` handed so far.
+    step_substeps: u32,
+    substeps_handed: u32,
+    /// Contact landed on by the last step (ignored once).
+    landed: Option<usize>,
+    stats: EngineStats,
+    /// Active region: beads `active..n` are exactly zero in `x0`, `v0`, `fs[0]` (the start of
+    /// the next internal step; `n` with `full_sweep`).
+    active: usize,
+    /// Per-bead loop bound of the current internal step, `min(active + s, n)` (module docs).
+    sweep_end: usize,
+    /// Beads `zero_from..n` are exactly zero at both ends of the current internal step (`active`,
+    /// or found by a scan with `full_sweep`), so at its inner points too.
+    zero_from: usize,
+    /// Reported active length: the largest over every state handed out (monotone).
+    reported_active: usize,
+    /// Which beads of the driver's two buffers are known to be zero.
+    region: ActiveRegion,
+}
+
+impl Embedded {
+    pub fn new(info: &'static MethodInfo, pair: NystromPair, s: &Settings, opts: Options) -> Self {
+        Embedded {
+            info,
+            pair,
+            settings: *s,
+            opts,
+            n: 0,
+            atol_x: 0.0,
+            atol_v: 0.0,
+            h: s.dt,
+            after_reject: false,
+            fs: Vec::new(),
+            xs: Vec::new(),
+            x0: Vec::new(),
+            v0: Vec::new(),
+            t0: 0.0,
+            end: State::zeros(0),
+            step_substeps: 1,
+            substeps_handed: 1,
+            landed: None,
+            stats: EngineStats::default(),
+            active: 0,
+            zero_from: 0,
+            sweep_end: 0,
+            reported_active: 0,
+            region: ActiveRegion::default(),
+        }
+    }
+
+    pub fn pair(&self) -> &NystromPair {
+        &self.pair
+    }
+
+    pub fn stats(&self) -> EngineStats {
+        self.stats
+    }
+
+    /// Beads whose stage accelerations are computed this step, `min(active + s - 1, n)`: stage
+    /// `k` can set in motion at most bead `active + k - 1` (module docs).
+    fn kernel_bound(&self) -> usize {
+        (self.active + self.pair.stages() - 1).min(self.n)
+    }
+
+    fn stage(&self, i: usize) -> &[f64] {
+        &self.fs[i * self.n..(i + 1) * self.n]
+    }
+
+    /// One attempt of size `h` from (x0, v0, fs[0]). Returns the error norm; on return
+    /// `end.x` holds `x'` and `end.v` the velocity without the last stage's term (unless the
+    /// error uses it, then complete); [`Embedded::finish`] completes an accepted attempt.
+    fn attempt(&mut self, chain: &Chain, h: f64, counters: &mut Counters) -> f64 {
+        let n = self.n;
+        let s = self.pair.stages();
+        let h2 = h * h;
+        let (b, ka) = (self.sweep_end, self.kernel_bound());
+        for i in 1..s - 1 {
+            let (done, rest) = self.fs.split_at_mut(i * n);
+            positions(
+                &self.x0,
+                &self.v0,
+                done,
+                n,
+                &self.pair.abar[i],
+                self.pair.c[i] * h,
+                h2,
+                &mut self.xs[..b],
+            );
+            chain.accelerations_prefix(&self.xs, &mut rest[..n], ka);
+            counters.force_evaluations += 1;
+        }
+        // x' (the last stage's position).
+        positions(
+            &self.x0,
+            &self.v0,
+            &self.fs,
+            n,
+            &self.pair.bx[..s - 1],
+            h,
+            h2,
+            &mut self.end.x[..b],
+        );
+        if self.pair.error_uses_last() {
+            self.eval_last(chain, counters);
+        }
+        self.error(h)
+    }
+
+    fn eval_last(&mut self, chain: &Chain, counters: &mut Counters) {
+        let n = self.n;
+        let l = self.pair.stages() - 1;
+        let ka = self.kernel_bound();
+        chain.accelerations_prefix(&self.end.x, &mut self.fs[l * n..(l + 1) * n], ka);
+        counters.force_evaluations += 1;
+    }
+
+    /// Complete an accepted attempt: `a(x')` (if not yet), `v'`, `end.a`, `end.t`.
+    fn finish(&mut self, chain: &Chain, h: f64, counters: &mut Counters) {
+        let n = self.n;
+        let b = self.sweep_end;
+        let l = self.pair.stages() - 1;
+        if !self.pair.error_uses_last() {
+            self.eval_last(chain, counters);
+            let w = h * self.pair.bv[l];
+            if w != 0.0 {
+                let fl = &self.fs[l * n..l * n + b];
+                for j in 0..b {
+                    self.end.v[j] += w * fl[j];
+                }
+            }
+        }
+        self.end.a[..b].copy_from_slice(&self.fs[l * n..l * n + b]);
+        self.end.t = self.t0 + h;
+    }
+}
+
+impl Integrator for Embedded {
+    fn info(&self) -> &'static MethodInfo {
+        self.info
+    }
+
+    fn interpolated(&self) -> bool {
+        self.substeps_handed < self.step_substeps
+    }
+
+    fn active_len(&self) -> Option<usize> {
+        if self.opts.full_sweep {
+            None
+        } else {
+            Some(self.reported_active)
+        }
+    }
+
+    fn start(&mut self, chain: &Chain, state: &State) -> Result<(), RunError> {
+        let n = chain.len();
+        self.n = n;
+        // Tolerances below ~450 ulp cannot be met in double precision (the error estimate is
+        // rounding noise there); they are raised to 1e-13, as Hairer's codes require.
+        self.settings.rtol = self.settings.rtol.max(1e-13);
+        let (ax, av) = tolerances(chain, state, &self.settings);
+        self.atol_x = ax;
+        self.atol_v = av;
+        self.h = self.settings.dt;
+        self.after_reject = false;
+        self.fs = vec![0.0; self.pair.stages() * n];
+        self.xs = vec![0.0; n];
+        self.x0 = vec![0.0; n];
+        self.v0 = vec![0.0; n];
+        self.end = State::zeros(n);
+        self.step_substeps = 1;
+        self.substeps_handed = 1;
+        self.landed = None;
+        self.stats = EngineStats::default();
+        self.active = if self.opts.full_sweep {
+            n
+        } else {
+            super::active::active_len(state)
+        };
+        self.sweep_end = n;
+        self.reported_active = self.active;
+        self.zero_from = super::active::active_len(state);
+        self.region = ActiveRegion::start(state);
+        Ok(())
+    }
+
+    fn step(
+        &mut self,
+        chain: &Chain,
+        cur: &State,
+        next: &mut State,
+        t_max: f64,
+        counters: &mut Counters,
+    ) -> Result<(), RunError> {
+        if self.n != chain.len() {
+            self.start(chain, cur)?;
+        }
+        let n = self.n;
+        let s = self.pair.stages();
+        if self.substeps_handed >= self.step_substeps {
+            // A new internal step from `cur` (the end of the previous one), zero from `active`
+            // on.
+            let a = self.active;
+            self.x0[..a].copy_from_slice(&cur.x[..a]);
+            self.v0[..a].copy_from_slice(&cur.v[..a]);
+            self.fs[..a].copy_from_slice(&cur.a[..a]);
+            self.t0 = cur.t;
+            self.sweep_end = (a + s).min(n);
+            self.internal_step(chain, t_max, counters);
+            // The end state is zero beyond its last non-zero bead (at most `active + s - 1`).
+            let hi = self.kernel_bound();
+            let e = &self.end;
+            if let Some(i) = (a..hi)
+                .rev()
+                .find(|&i| e.x[i] != 0.0 || e.v[i] != 0.0 || e.a[i] != 0.0)
+            {
+                self.active = i + 1;
+            }
+            self.zero_from = if self.opts.full_sweep {
+                let (e, f) = (&self.end, self.zero_from);
+                (f..n)
+                    .rev()
+                    .find(|&i| e.x[i] != 0.0 || e.v[i] != 0.0 || e.a[i] != 0.0)
+                    .map_or(f, |i| i + 1)
+            } else {
+                self.active
+            };
+            self.step_substeps = self.choose_substeps();
+            self.substeps_handed = 0;
+            // Inner sub-step states: x and v zero from `active` on (both ends are); `a` too when
+            // it is interpolated, from `active + 1` on when it is evaluated.
+            let reach = if self.step_substeps > 1 && self.opts.substep_forces {
+                (self.active + 1).min(n)
+            } else {
+                self.active
+            };
+            self.reported_active = self.reported_active.max(reach);
+            if !self.opts.full_sweep {
+                // Loops of the sub-steps: bead `active + 1` may move; `active + s >= active + 2`.
+                self.sweep_end = (self.active + s).min(n);
+            }
+        }
+        self.substeps_handed += 1;
+        let b = self.sweep_end;
+        self.region.prepare(next, b);
+        if self.substeps_handed == self.step_substeps {
+            next.x[..b].copy_from_slice(&self.end.x[..b]);
+            next.v[..b].copy_from_slice(&self.end.v[..b]);
+            next.a[..b].copy_from_slice(&self.end.a[..b]);
+            next.t = self.end.t;
+            return Ok(());
+        }
+        // An inner sub-step end from the quintic Hermite of the step, in its stage form
+        // (module docs), over the beads that are not zero at both ends.
+        let h = self.end.t - self.t0;
+        let th = f64::from(self.substeps_handed) / f64::from(self.step_substeps);
+        next.t = self.t0 + th * h;
+        let f = self.zero_from.min(b);
+        let (nx, nv, na) = (&mut next.x[..b], &mut next.v[..b], &mut next.a[..b]);
+        dense_point(
+            &self.pair,
+            &self.x0[..f],
+            &self.v0[..f],
+            &self.fs,
+            n,
+            th,
+            h,
+            (&mut nx[..f], &mut nv[..f], &mut na[..f]),
+        );
+        nx[f..].fill(0.0);
+        nv[f..].fill(0.0);
+        na[f..].fill(0.0);
+        if !self.opts.substep_forces {
+            // Beads below the velocity's absolute tolerance at both ends are not resolved by
+            // the step (the controller's weights there are atol_v): there the quintic's second
+            // derivative is not even sign-faithful (the precursor ahead of the pulse grows
+            // by orders of magnitude within one step), while the observers read the sign of
+            // `a` as the mark of a velocity maximum. Linear interpolation of `a` keeps its
+            // sign (module docs).
+            let l = self.pair.stages() - 1;
+            let (a0, a1) = (&self.fs[..f], &self.fs[l * n..l * n + f]);
+            let (v0, v1) = (&self.v0[..f], &self.end.v[..f]);
+            let av = self.atol_v;
+            for j in 0..f {
+                if v0[j].abs() + v1[j].abs() < av {
+                    na[j] = (1.0 - th) * a0[j] + th * a1[j];
+                }
+            }
+        }
+        if self.opts.substep_forces {
+            let ma = (self.active + 1).min(n);
+            chain.accelerations_prefix(&next.x, &mut next.a, ma);
+            counters.force_evaluations += 1;
+            self.stats.substep_evaluations += 1;
+        }
+        self.stats.substeps += 1;
+        Ok(())
+    }
+}

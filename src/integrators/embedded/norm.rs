@@ -1,0 +1,69 @@
+//! The error norm of an attempt: weighted RMS over the 2N components, summed in fixed
+//! lanes so that the active region does not change its bits.
+
+// The per-bead loops index several arrays of one length at once; plain indices keep them
+// readable and vectorise as well as zips.
+#![allow(clippy::needless_range_loop)]
+
+use super::blocks::{scaled_sumsq, LANES, MAX_STAGES};
+use super::Embedded;
+
+impl Embedded {
+    /// Error norm of the attempt (stages 0..s-1 valid as the pair needs).
+    pub(super) fn error(&mut self, h: f64) -> f64 {
+        let n = self.n;
+        let b = self.sweep_end;
+        let s = self.pair.stages();
+        let (rtol, ax, av) = (self.settings.rtol, self.atol_x, self.atol_v);
+        let h2 = h * h;
+        // Velocity at the end (needed for the weights) into end.v.
+        let l = s - 1;
+        let last_ok = self.pair.error_uses_last();
+        let bv = &self.pair.bv;
+        for j in 0..b {
+            self.end.v[j] = self.v0[j];
+        }
+        for (k, &w) in bv.iter().enumerate() {
+            if w == 0.0 || (k == l && !last_ok) {
+                continue;
+            }
+            let w = h * w;
+            let fk = &self.fs[k * n..k * n + b];
+            for j in 0..b {
+                self.end.v[j] += w * fk[j];
+            }
+        }
+        // Sum of squares in LANES fixed lanes (bead j in lane j % LANES), combined in a fixed
+        // order: the same bits for any loop length beyond the non-zero beads (zeros add
+        // exactly nothing), so the active region does not change the norm.
+        let est = |ex: &[f64], ev: &[f64]| -> f64 {
+            let mut acc = [0.0f64; LANES];
+            let (mut wx, mut wv) = ([0.0f64; MAX_STAGES], [0.0f64; MAX_STAGES]);
+            for k in 0..ex.len() {
+                wx[k] = h2 * ex[k];
+                wv[k] = h * ev[k];
+            }
+            let fs = &self.fs;
+            let (x0, x1) = (&self.x0[..b], &self.end.x[..b]);
+            let (v0, v1) = (&self.v0[..b], &self.end.v[..b]);
+            crate::dispatch!(crate::simd::level(), {
+                scaled_sumsq(&mut acc, x0, x1, fs, n, &wx[..ex.len()], ax, rtol);
+                scaled_sumsq(&mut acc, v0, v1, fs, n, &wv[..ev.len()], av, rtol);
+            });
+            crate::chain::combine_lanes(&acc)
+        };
+        let e5 = est(&self.pair.ex, &self.pair.ev);
+        match &self.pair.e3 {
+            None => (e5 / (2 * n) as f64).sqrt(),
+            Some((ex3, ev3)) => {
+                let e3 = est(ex3, ev3);
+                let deno = e5 + 0.01 * e3;
+                if deno > 0.0 {
+                    e5 / ((2 * n) as f64 * deno).sqrt()
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
+}
