@@ -9,19 +9,29 @@ mod common;
 use common::*;
 use granchain::chain::Chain;
 use granchain::integrators::embedded::{Embedded, NystromPair, Options};
-use granchain::integrators::{dop853, dopri5, find, rkn64, Integrator, Settings};
+use granchain::integrators::{find, Integrator, Scheme, Settings, METHODS};
 use granchain::observe::peaks::Peak;
 use granchain::run::{run, Observe, RunOutput, Stop};
 use granchain::state::State;
 
+/// Every distinct embedded pair of the registry, without and with release landing.
 fn pairs() -> Vec<(&'static str, NystromPair, bool)> {
-    vec![
-        ("dopri5", dopri5::pair(), false),
-        ("dopri5-release", dopri5::pair(), true),
-        ("dop853", dop853::pair(), false),
-        ("dop853-release", dop853::pair(), true),
-        ("rkn64", rkn64::pair(), false),
-    ]
+    let mut distinct: Vec<(&'static str, NystromPair)> = Vec::new();
+    for m in METHODS {
+        if let Scheme::EmbeddedPair(p) = m.scheme {
+            if !distinct.iter().any(|(_, q)| *q == p()) {
+                distinct.push((m.info.name, p()));
+            }
+        }
+    }
+    assert!(
+        distinct.len() >= 3,
+        "dopri5, dop853 and rkn64 are registered"
+    );
+    distinct
+        .into_iter()
+        .flat_map(|(name, pair)| [(name, pair.clone(), false), (name, pair, true)])
+        .collect()
 }
 
 fn go(

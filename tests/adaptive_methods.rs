@@ -5,25 +5,35 @@ mod common;
 use common::*;
 use granchain::chain::ChainBuilder;
 use granchain::config::Config;
-use granchain::integrators::embedded::{Embedded, Options};
+use granchain::integrators::embedded::{Embedded, NystromPair, Options};
 use granchain::integrators::rk4_contact::Rk4Contact;
-use granchain::integrators::{dop853, dopri5, find, rkn64, Counters, Integrator, Settings};
+use granchain::integrators::{
+    find, Counters, Integrator, MethodEntry, Scheme, Settings, StepControl, METHODS,
+};
 use granchain::run::{run, Observe, Stop};
 use granchain::state::State;
 
-const NEW: [&str; 6] = [
-    "dopri5",
-    "dopri5-release",
-    "dop853",
-    "dop853-release",
-    "rkn64",
-    "rk4-contact",
-];
+/// granchain's own adaptive methods, from the registry: the embedded pairs and the methods
+/// stepping in event windows (so a new one is picked up without an edit here).
+fn own_adaptive() -> Vec<&'static MethodEntry> {
+    METHODS
+        .iter()
+        .filter(|m| {
+            matches!(m.scheme, Scheme::EmbeddedPair(_))
+                || m.info.step_control == StepControl::EventWindows
+        })
+        .collect()
+}
+
+fn event_windows(name: &str) -> bool {
+    find(name).unwrap().info.step_control == StepControl::EventWindows
+}
 
 fn settings_for(name: &str, rtol: f64) -> Settings {
     Settings {
-        // rk4-contact takes dt as its step; the pairs take it as the first step.
-        dt: if name == "rk4-contact" { 2e-7 } else { 1e-8 },
+        // A method stepping in event windows (rk4-contact) takes dt as its step; the pairs
+        // take it as the first step.
+        dt: if event_windows(name) { 2e-7 } else { 1e-8 },
         rtol,
         atol: None,
     }
@@ -40,15 +50,22 @@ fn counts_add_up() {
     let s0 = struck(&chain, 1.0);
     let t_max = 1.5e-3; // the pulse passes ~20 beads: releases and reclosings in the tail
     let mut a = vec![0.0; chain.len()];
-    for (name, pair, land, forces) in [
-        ("dopri5", dopri5::pair(), false, false),
-        ("dopri5-release", dopri5::pair(), true, false),
-        ("dop853", dop853::pair(), false, false),
-        ("dop853-release", dop853::pair(), true, false),
-        ("rkn64", rkn64::pair(), false, false),
-        ("rkn64", rkn64::pair(), false, true),
-        ("dop853-release", dop853::pair(), true, true),
-    ] {
+    // Every distinct pair of the registry, with and without landing on releases and with and
+    // without a force evaluation per inner sub-step point.
+    let mut pairs: Vec<(&str, NystromPair)> = Vec::new();
+    for m in METHODS {
+        if let Scheme::EmbeddedPair(p) = m.scheme {
+            if !pairs.iter().any(|(_, q)| *q == p()) {
+                pairs.push((m.info.name, p()));
+            }
+        }
+    }
+    assert!(pairs.len() >= 3, "dopri5, dop853 and rkn64 are registered");
+    let runs = pairs.iter().flat_map(|(name, pair)| {
+        [(false, false), (true, false), (false, true), (true, true)]
+            .map(|(land, forces)| (*name, pair.clone(), land, forces))
+    });
+    for (name, pair, land, forces) in runs {
         let entry = find(name).unwrap();
         let opts = Options {
             land_releases: land,
@@ -141,7 +158,8 @@ fn counts_add_up() {
 fn two_body_new_methods() {
     let m = granchain::chain::builder_sphere_mass(DENSITY, RADIUS);
     let mut failures = vec![];
-    for name in NEW {
+    for entry in own_adaptive() {
+        let name = entry.info.name;
         for s in [0.1, 1.0, 10.0] {
             let chain = ChainBuilder::explicit(vec![m, s * m], vec![RADIUS; 2], vec![STEEL; 2])
                 .build()
@@ -203,8 +221,9 @@ fn arrival_agrees_bead_50() {
     };
     let t_ref = arrival("velocity-verlet", 1e-9, 1e-9);
     let mut failures = vec![];
-    for name in NEW {
-        let dt = if name == "rk4-contact" { 1e-7 } else { 1e-8 };
+    for entry in own_adaptive() {
+        let name = entry.info.name;
+        let dt = if event_windows(name) { 1e-7 } else { 1e-8 };
         let t = arrival(name, dt, 1e-9);
         let rel = (t - t_ref) / t_ref;
         println!("{name:15} t_50 = {t:.12e}  rel {rel:+.2e}");

@@ -5,7 +5,7 @@
 
 mod common;
 use common::*;
-use granchain::integrators::Counters;
+use granchain::integrators::{Counters, Scheme, StepControl};
 use granchain::state::State;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -62,14 +62,15 @@ fn step_does_not_allocate() {
 }
 
 /// granchain's own adaptive methods (embedded pairs, with and without release landing, and the
-/// contact-aware RK4) allocate nothing per step either, over a run with contact releases.
+/// RK4 stepping in event windows, rk4-contact) allocate nothing per step either, over a run with contact releases.
 #[test]
 fn adaptive_step_does_not_allocate() {
     let chain = paper_chain(40, 0.5).build().unwrap();
     let s0 = struck(&chain, 1.0);
-    let own = granchain::integrators::METHODS
-        .iter()
-        .filter(|m| m.info.adaptive && !m.info.implicit && m.info.name != "tsit45");
+    let own = granchain::integrators::METHODS.iter().filter(|m| {
+        matches!(m.scheme, Scheme::EmbeddedPair(_))
+            || m.info.step_control == StepControl::EventWindows
+    });
     let mut names = Vec::new();
     for m in own {
         let mut method = (m.make)(&granchain::integrators::Settings {
