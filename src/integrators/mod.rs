@@ -259,6 +259,7 @@ registry! {
     pefrl_velocity => [ENTRY],
     yoshida6 => [ENTRY],
     yoshida8 => [ENTRY],
+    mclachlan_sb3a => [ENTRY],
     rk4 => [ENTRY],
     rkn4 => [ENTRY],
     diffsol_adapter => [BDF, TR_BDF2, ESDIRK34, TSIT45],
