@@ -24,6 +24,7 @@ pub mod config;
 pub mod error;
 pub mod integrators;
 pub mod jobs;
+pub mod numerics;
 pub mod observe;
 pub mod output;
 pub mod preflight;

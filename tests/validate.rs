@@ -7,7 +7,8 @@
 use granchain::chain::Chain;
 use granchain::error::RunError;
 use granchain::integrators::{
-    Counters, Integrator, MethodEntry, MethodInfo, Settings, StepClock, METHODS,
+    Counters, Integrator, MethodEntry, MethodInfo, Scheme, Settings, StepClock, StepControl,
+    METHODS,
 };
 use granchain::progress::Silent;
 use granchain::state::State;
@@ -92,7 +93,9 @@ static BAD_VERLET: MethodEntry = MethodEntry {
         adaptive: false,
         implicit: false,
         evals_per_step: 1,
+        step_control: StepControl::Fixed,
     },
+    scheme: Scheme::Opaque,
     make: |s: &Settings| {
         Box::new(PerturbedVerlet {
             dt: s.dt,
@@ -149,7 +152,9 @@ static TEST_RK4: MethodEntry = MethodEntry {
         adaptive: false,
         implicit: false,
         evals_per_step: 4,
+        step_control: StepControl::Fixed,
     },
+    scheme: Scheme::Opaque,
     make: |s: &Settings| {
         Box::new(Rk4 {
             dt: s.dt,

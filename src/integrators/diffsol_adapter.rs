@@ -13,7 +13,7 @@
 //! `y' = [v; a(x)]` with `a` = [`Chain::accelerations`]. Its Jacobian is
 //! `[[0, I], [J_a, 0]]` with `J_a` the tridiagonal force Jacobian, given to diffsol as the
 //! Jacobian-vector product [`Chain::jacobian_mul`] (branch-free, so diffsol's NaN sparsity probe
-//! at t0 sees every contact even though they all start open, deps.md 1, pitfall 2). The matrix
+//! at t0 sees every contact even though they all start open; docs/numerics.md, diffsol adapter). The matrix
 //! type is `FaerSparseMat` with `FaerSparseLU`: the Newton matrix `I - h gamma J` has
 //! 2N + N + (3N - 2) non-zeros and a sparse LU linear in N, where a dense 2N x 2N LU would cost (2N)^3 / 3 per factorisation (50 M flops at
 //! N = 400, every setup). Every solver uses the same problem type, so the build compiles one
@@ -25,14 +25,14 @@
 //! `atol_i + rtol |y_i|`. `Settings::rtol` is used as is. `Settings::atol` is the absolute
 //! tolerance of the displacements, m; when it is `None` it is `rtol * delta_max`, with
 //! `delta_max` the maximum overlap of the two-body collision of the fastest bead with its
-//! neighbour (physics.md 3: `delta_max = ((n+1) mu v^2 / (2 k))^{1/(n+1)}`). The velocity
+//! neighbour (docs/model.md, two-body collision: `delta_max = ((n+1) mu v^2 / (2 k))^{1/(n+1)}`). The velocity
 //! tolerance is `atol_v = atol_x / T` with `T = delta_max / v` the collision's own time
 //! scale, so both halves of the state are held to the same fraction of their natural scale
-//! (`v` for velocities, `delta_max` for displacements). With the brief's `T0 = (m/k)^{2/5}
+//! (`v` for velocities, `delta_max` for displacements). With the natural time `T0 = (m/k)^{2/5}
 //! v^{-1/5}` instead, atol_v would be (5/8)^{2/5} = 0.83 times this value for two equal
 //! beads: the same scale up to a constant of order one. Because the norm is an RMS over all
 //! beads, a pulse that occupies a few beads of a long chain is held less tightly than the same
-//! rtol suggests (deps.md 1, pitfall 3); compare methods at equal chain length.
+//! rtol suggests (docs/numerics.md, tolerances); compare methods at equal chain length.
 //!
 //! # Steps and dense output
 //!
@@ -73,7 +73,8 @@
 //! The code here does not allocate per step (the dense-output buffer is made in `start`); what
 //! diffsol's own `step` does inside is not under its control.
 
-use super::{Counters, Integrator, MethodEntry, MethodInfo, Settings};
+pub use super::scales::{tolerances, CollisionScales};
+use super::{Counters, Integrator, MethodEntry, MethodInfo, Scheme, Settings, StepControl};
 use crate::chain::Chain;
 use crate::error::RunError;
 use crate::state::State;
@@ -108,9 +109,9 @@ const fn info(
         order,
         symplectic: false,
         time_reversible: false,
-        adaptive: true,
         implicit,
-        evals_per_step: 0,
+        step_control: StepControl::Adaptive,
+        ..MethodInfo::DERIVED
     }
 }
 
@@ -121,7 +122,11 @@ const fn entry(solver: Solver, info: MethodInfo) -> MethodEntry {
         Solver::Esdirk34 => |s| Box::new(DiffsolIntegrator::new(Solver::Esdirk34, s)),
         Solver::Tsit45 => |s| Box::new(DiffsolIntegrator::new(Solver::Tsit45, s)),
     };
-    MethodEntry { info, make }
+    MethodEntry {
+        info,
+        make,
+        scheme: Scheme::Opaque,
+    }
 }
 
 pub const BDF: MethodEntry = entry(
@@ -167,56 +172,6 @@ pub const TSIT45: MethodEntry = entry(
         false,
     ),
 );
-
-/// Scales of the chain's first collision, from which the default tolerances are made.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CollisionScales {
-    /// Largest initial speed, m/s (1 m/s when every bead is at rest).
-    pub speed: f64,
-    /// Two-body maximum overlap of the fastest bead with its neighbour, m.
-    pub delta_max: f64,
-}
-
-impl CollisionScales {
-    /// From the fastest bead of `state` and its right neighbour (left one for the last bead).
-    pub fn of(chain: &Chain, state: &State) -> Self {
-        let (i, speed) = state
-            .v
-            .iter()
-            .enumerate()
-            .fold((0, 0.0f64), |(bi, bv), (i, &v)| {
-                if v.abs() > bv {
-                    (i, v.abs())
-                } else {
-                    (bi, bv)
-                }
-            });
-        let speed = if speed > 0.0 { speed } else { 1.0 };
-        let (j, c) = if i + 1 < chain.len() {
-            (i + 1, i)
-        } else {
-            (i - 1, i - 1)
-        };
-        let (m1, m2) = (chain.mass[i], chain.mass[j]);
-        let mu = m1 * m2 / (m1 + m2);
-        let n = chain.law.exponent();
-        let k = chain.stiffness[c];
-        let delta_max = ((n + 1.0) * mu * speed * speed / (2.0 * k)).powf(1.0 / (n + 1.0));
-        CollisionScales { speed, delta_max }
-    }
-
-    /// Time scale `delta_max / v` of the collision, s.
-    pub fn time(&self) -> f64 {
-        self.delta_max / self.speed
-    }
-}
-
-/// The absolute tolerances (displacement, velocity) used for `settings` on this chain.
-pub fn tolerances(chain: &Chain, state: &State, settings: &Settings) -> (f64, f64) {
-    let sc = CollisionScales::of(chain, state);
-    let atol_x = settings.atol.unwrap_or(settings.rtol * sc.delta_max);
-    (atol_x, atol_x / sc.time())
-}
 
 /// Cumulative statistics of one solver run.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -466,7 +421,7 @@ impl DiffsolIntegrator {
 
 impl Integrator for DiffsolIntegrator {
     fn info(&self) -> &'static MethodInfo {
-        &self.entry().info
+        self.entry().registered()
     }
 
     fn start(&mut self, chain: &Chain, state: &State) -> Result<(), RunError> {
