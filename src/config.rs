@@ -11,7 +11,12 @@ use crate::observe::invariants::Limits;
 use crate::run::{Observe, Stop};
 use serde::{Deserialize, Serialize};
 
-/// A whole run.
+/// A whole run: the chain, its initial velocities, the method, when to stop and what to record.
+///
+/// [`Config::default`] is the paper's chain (Huang et al. 2014); [`Config::from_toml`] and
+/// [`Config::load`] read the TOML of the command line's config files (`KEY=VALUE` overrides
+/// as with `--set`). [`Config::resolve`] checks every value and returns the [`Resolved`] run
+/// that [`crate::run::simulate`] executes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields, default)]
 pub struct Config {
@@ -254,13 +259,20 @@ pub const CHAIN_KINDS: &[&str] = &[
     "explicit",
 ];
 
-/// A config that has been checked: everything a run needs.
+/// A config that has been checked: everything a run needs, made by [`Config::resolve`] and
+/// run by [`crate::run::simulate`].
 pub struct Resolved {
+    /// The beads and their contacts.
     pub chain: Chain,
+    /// Initial velocity of every bead (0-based), m/s; displacements start at zero.
     pub velocities: Vec<f64>,
+    /// The method's registry entry ([`crate::integrators::METHODS`]).
     pub method: &'static MethodEntry,
+    /// Step size and tolerances the method is built with.
     pub settings: Settings,
+    /// When the run ends.
     pub stop: Stop,
+    /// What the observers record.
     pub observe: Observe,
 }
 

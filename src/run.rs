@@ -38,11 +38,13 @@ pub struct Observe {
     pub snapshot_times: Vec<f64>,
     /// Sample these beads (0-based) every `series_interval` seconds.
     pub series_beads: Vec<usize>,
+    /// Sampling interval of the series, s; `None` records no series.
     pub series_interval: Option<f64>,
     /// Contacts to follow (0-based: contact i is between beads i and i+1).
     pub contacts: Vec<usize>,
     /// Sample energy and momentum every this many steps.
     pub invariants_every: u64,
+    /// Health limits: the run stops with an error beyond them.
     pub limits: Limits,
 }
 
@@ -50,36 +52,49 @@ pub struct Observe {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum StopReason {
+    /// [`Stop::end_time`] was reached.
     EndTime,
+    /// The leading peak passed [`Stop::peak_passed_bead`].
     PeakPassedBead,
 }
 
 /// Cost of a run.
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct RunStats {
+    /// Steps, rejected steps and evaluations, counted for every method alike.
     #[serde(flatten)]
     pub counters: Counters,
+    /// Wall-clock time of the run, s.
     pub wall_seconds: f64,
     /// Beads times accepted steps per wall second.
     pub particle_steps_per_second: f64,
 }
 
-/// Everything a run produced.
+/// Everything a run produced: what [`simulate`] and [`run`] return.
 pub struct RunOutput {
+    /// Cost: steps, force evaluations, wall time.
     pub stats: RunStats,
+    /// Which stop condition ended the run.
     pub stop_reason: StopReason,
+    /// The state at the end of the run.
     pub final_state: State,
+    /// First and largest velocity peak of every bead ([`Peaks::first`], [`Peaks::beads`]).
     pub peaks: Peaks,
+    /// Snapshots of the whole chain ([`Observe::snapshot_beads`], [`Observe::snapshot_times`]).
     pub profiles: Profiles,
+    /// Velocity time series of chosen beads, if [`Observe::series_interval`] was set.
     pub series: Option<Series>,
+    /// Closings, releases and largest overlap of the contacts in [`Observe::contacts`].
     pub contacts: Contacts,
+    /// Total energy: initial, final and the largest relative error sampled.
     pub energy: InvariantSummary,
+    /// Total momentum: initial, final and the largest relative error sampled.
     pub momentum: InvariantSummary,
 }
 
 /// A generous time limit for the leading peak to reach bead `k`: ten times the time a
 /// monodisperse wave of the chain's heaviest bead and softest contact would take, hopping one
-/// bead every 1.19 (m/k)^{2/5} v^{-1/5} (physics.md 4.4).
+/// bead every 1.19 (m/k)^{2/5} v^{-1/5} (docs/model.md, the Nesterenko wave).
 pub fn peak_time_limit(chain: &Chain, k: usize, speed: f64) -> f64 {
     let m = chain.mass.iter().cloned().fold(0.0, f64::max);
     let kn = chain
@@ -91,9 +106,9 @@ pub fn peak_time_limit(chain: &Chain, k: usize, speed: f64) -> f64 {
     10.0 * 1.19 * t0 * (k as f64 + 2.0)
 }
 
-/// Run a checked config: build its method, start from its initial state (beads at rest at
-/// their positions, with the config's velocities) and [`run`] it with the observers it asks
-/// for. This is the one way every caller (command line, validation, study, sweeps,
+/// Run a checked config ([`crate::config::Config::resolve`]): build its method, start from its
+/// initial state (beads at rest at their positions, with the config's velocities) and [`run`]
+/// it with the observers it asks for; `progress` as for [`run`]. This is the one way every caller (command line, validation, study, sweeps,
 /// reproductions, benchmarks) runs a chain.
 pub fn simulate(
     resolved: &crate::config::Resolved,

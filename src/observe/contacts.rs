@@ -22,8 +22,10 @@ pub struct ContactHistory {
     pub max_overlap_time: f64,
 }
 
+/// Contact observer; a finished run's is [`crate::run::RunOutput::contacts`].
 #[derive(Debug, Clone, Default)]
 pub struct Contacts {
+    /// One history per followed contact, in the order they were asked for.
     pub histories: Vec<ContactHistory>,
 }
 

@@ -32,11 +32,15 @@ impl Default for Limits {
     }
 }
 
+/// One invariant (energy or momentum) over a run, in [`crate::run::RunOutput`].
 #[derive(Debug, Clone, Serialize)]
 pub struct InvariantSummary {
+    /// Value at the start (J for energy, kg m/s for momentum).
     pub initial: f64,
+    /// Value at the end of the run.
     #[serde(rename = "final")]
     pub final_: f64,
+    /// Largest relative deviation from the initial value over the samples taken.
     pub max_relative_error: f64,
 }
 

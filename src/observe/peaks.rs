@@ -10,7 +10,7 @@
 //!   the pulse's *arrival* at bead j (the paper's "time to reach amplitude").
 //! - the *largest peak* is the largest local maximum over the whole run. The two differ where
 //!   the leading pulse breaks up (gamma near 0.6) or a light bead's velocity has two humps
-//!   (gamma 0.2-0.3); physics.md 5.1.
+//!   (gamma 0.2-0.3); docs/definitions.md.
 //! - the *onset* is when `v_j` first rises through the threshold (linear interpolation).
 
 use super::{hermite, Observer, StepView};
@@ -27,15 +27,18 @@ pub struct Peak {
     pub velocity: f64,
 }
 
-/// What is known of one bead's peaks.
+/// What is known of one bead's peaks (definitions in the module docs).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct BeadPeaks {
+    /// The first peak above the threshold: the leading pulse's arrival.
     pub first: Option<Peak>,
+    /// The largest peak seen.
     pub largest: Option<Peak>,
+    /// When the velocity first rose through the threshold, s.
     pub onset: Option<f64>,
 }
 
-/// Peak observer for every bead.
+/// Peak observer for every bead; a finished run's is [`crate::run::RunOutput::peaks`].
 #[derive(Debug, Clone)]
 pub struct Peaks {
     threshold: f64,
@@ -55,6 +58,7 @@ impl Peaks {
         }
     }
 
+    /// The peaks of every bead, indexed from 0.
     pub fn beads(&self) -> &[BeadPeaks] {
         &self.beads
     }

@@ -4,11 +4,11 @@
 //! - [`problem`]: the problem every run solves (all runs end at one fixed time) and one
 //!   measured run (force evaluations, wall and thread-CPU time, the observables);
 //! - [`observables`]: arrival time, peak velocity, final state, energy, and their errors;
-//! - [`reference`]: a converged reference found automatically, with its achieved accuracy;
+//! - [`mod@reference`]: a converged reference found automatically, with its achieved accuracy;
 //! - [`sweep`]: every registered method (`integrators::METHODS`, so methods added later are
 //!   included) over dt (fixed-step) or rtol (adaptive), in parallel; flags errors the
 //!   reference cannot resolve; observed orders;
-//! - [`write`]: CSV, markdown and the work-precision diagram;
+//! - [`mod@write`]: CSV, markdown and the work-precision diagram;
 //! - [`advise`]: pilots on a shorter chain, extrapolated to the full run.
 //!
 //! # The common end time

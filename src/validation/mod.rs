@@ -3,7 +3,7 @@
 //! Cases are data (`validation/cases/*.toml`, see [`case`]); each is run with every
 //! registered method it applies to ([`crate::integrators::METHODS`], filtered by the case's
 //! `[methods]`), in parallel; each check compares an observable ([`measure`]) with a
-//! reference ([`reference`]: a theory function, a value or a stored regression reference)
+//! reference ([`mod@reference`]: a theory function, a value or a stored regression reference)
 //! within the case's tolerance. The table goes to the terminal, `reports/validation.md` and
 //! `reports/validation.json`. Stored references change only with `--bless`.
 
