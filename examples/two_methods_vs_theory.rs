@@ -99,13 +99,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         // contact time of every method to order about 2.5 (docs/order-on-hertz-contacts.md);
         // 0.2 of slack for the pre-asymptotic range.
         let p = granchain::integrators::find(method)?.info.order.min(2) as f64;
-        for q in 0..3 {
-            for i in 0..rows.len() - 1 {
+        for (q, name) in ["v1'", "v2'", "t_c"].iter().enumerate() {
+            for (i, n) in steps.iter().enumerate().take(rows.len() - 1) {
                 assert!(
                     order(q, i) > p - 0.2,
-                    "{method}: error {q} falls like dt^{:.2} from t_c/{} on, slower than dt^{p}",
-                    order(q, i),
-                    steps[i]
+                    "{method}: error of {name} falls like dt^{:.2} from t_c/{n}, slower than dt^{p}",
+                    order(q, i)
                 );
             }
         }
