@@ -24,8 +24,13 @@ pub use resolve::{Resolved, MAX_BEADS, MAX_SERIES_SAMPLES};
 
 use crate::chain::Segment;
 
-/// A whole run. `Default` is the paper's chain (Huang et al. 2014), built from the defaults
-/// declared in [`KEYS`].
+/// A whole run: the chain, its initial velocities, the method, when to stop and what to record.
+///
+/// [`Config::default`] is the paper's chain (Huang et al. 2014), built from the defaults
+/// declared in [`KEYS`]; [`Config::from_toml`] and [`Config::load`] read the TOML of the
+/// command line's config files (`KEY=VALUE` overrides as with `--set`), [`Config::set`] sets
+/// one key. [`Config::resolve`] checks every value and returns the [`Resolved`] run that
+/// [`crate::run::simulate`] executes.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Config {
     /// `[chain]`: the beads and their contacts.
