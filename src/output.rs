@@ -1,6 +1,10 @@
 //! Result files. Every file is written to a temporary name in the same directory, flushed,
 //! synced and renamed: a crash, Ctrl-C or a full disk never leaves a truncated file under the
 //! final name.
+//!
+//! A run's directory holds one file per observer that has something to write (each observer
+//! names and writes its own file, [`crate::observe::Observer::write`]), then `config.toml`
+//! and, last, `summary.json`.
 
 use crate::config::Config;
 use crate::integrators::MethodInfo;
@@ -48,12 +52,7 @@ pub fn csv_write<R: Serialize>(
     header: &[&str],
     rows: impl IntoIterator<Item = R>,
 ) -> std::io::Result<()> {
-    let mut c = csv::WriterBuilder::new().has_headers(false).from_writer(w);
-    c.write_record(header)?;
-    for r in rows {
-        c.serialize(r)?;
-    }
-    c.flush()
+    crate::observe::write_csv(w, header, rows)
 }
 
 /// Serialise rows to CSV text with the given header.
@@ -68,39 +67,12 @@ pub fn csv_text<R: Serialize>(header: &[&str], rows: impl IntoIterator<Item = R>
     String::from_utf8(w.into_inner().expect("in-memory csv")).expect("csv is utf-8")
 }
 
-/// One row of `peaks.csv` and of `summary.json`'s `peaks`.
-#[derive(Debug, Clone, Copy, Serialize, PartialEq)]
-pub struct PeakRow {
-    /// 1-based bead index.
-    pub bead: usize,
-    /// Time of the first peak (the pulse's arrival), s; NaN if none.
-    pub time: f64,
-    /// Velocity at the first peak, m/s.
-    pub velocity: f64,
-    /// Time of the largest peak over the run, s.
-    pub max_time: f64,
-    /// Velocity at the largest peak, m/s.
-    pub max_velocity: f64,
-    /// When the bead's velocity first rose through the threshold, s.
-    pub onset_time: f64,
-}
+pub use crate::observe::peaks::PeakRow;
 
 /// Peak table of a run, one row per bead; beads without a peak get NaN (written `NaN` in CSV
 /// and `null` in JSON).
 pub fn peak_rows(out: &RunOutput) -> Vec<PeakRow> {
-    out.peaks
-        .beads()
-        .iter()
-        .enumerate()
-        .map(|(i, b)| PeakRow {
-            bead: i + 1,
-            time: b.first.map_or(f64::NAN, |p| p.time),
-            velocity: b.first.map_or(f64::NAN, |p| p.velocity),
-            max_time: b.largest.map_or(f64::NAN, |p| p.time),
-            max_velocity: b.largest.map_or(f64::NAN, |p| p.velocity),
-            onset_time: b.onset.unwrap_or(f64::NAN),
-        })
-        .collect()
+    out.peaks.rows()
 }
 
 #[derive(Serialize)]
@@ -167,59 +139,10 @@ pub fn write_run(
         written.push(name.to_string());
         Ok(())
     };
-    put("peaks.csv", &mut |w| {
-        csv_write(
-            w,
-            &[
-                "bead",
-                "time",
-                "velocity",
-                "max_time",
-                "max_velocity",
-                "onset_time",
-            ],
-            peak_rows(out),
-        )
-    })?;
-    if let Some(s) = &out.series {
-        let mut header = vec!["time".to_string()];
-        header.extend(s.beads.iter().map(|b| format!("v_{}", b + 1)));
-        let h: Vec<&str> = header.iter().map(|s| s.as_str()).collect();
-        let rows = s.time.iter().zip(&s.velocity).map(|(t, v)| {
-            let mut r = vec![*t];
-            r.extend(v);
-            r
-        });
-        put("series.csv", &mut |w| csv_write(w, &h, rows.clone()))?;
-    }
-    if !out.profiles.snapshots.is_empty() {
-        let rows = out.profiles.snapshots.iter().flat_map(|s| {
-            let (kind, at) = match s.trigger {
-                crate::observe::profiles::Trigger::PeakAtBead(b) => ("peak_at_bead", b as f64),
-                crate::observe::profiles::Trigger::Time => ("time", s.time),
-            };
-            (0..s.v.len()).map(move |i| (kind, at, s.time, i + 1, s.x[i], s.v[i]))
-        });
-        put("snapshots.csv", &mut |w| {
-            csv_write(
-                w,
-                &[
-                    "trigger",
-                    "trigger_value",
-                    "time",
-                    "bead",
-                    "displacement",
-                    "velocity",
-                ],
-                rows.clone(),
-            )
-        })?;
-    }
-    if !out.contacts.histories.is_empty() {
-        put("contacts.json", &mut |w| {
-            serde_json::to_writer_pretty(&mut *w, &out.contacts.histories)?;
-            w.write_all(b"\n")
-        })?;
+    for o in out.observers() {
+        if let Some(name) = o.file_name() {
+            put(name, &mut |w| o.write(w))?;
+        }
     }
     put("config.toml", &mut |w| {
         w.write_all(config.to_toml().as_bytes())

@@ -4,15 +4,18 @@ use crate::chain::Chain;
 use crate::error::RunError;
 use crate::integrators::{Counters, Integrator};
 use crate::observe::contacts::Contacts;
-use crate::observe::invariants::{check_state, InvariantSummary, Invariants, Limits};
+use crate::observe::invariants::{InvariantSummary, Invariants};
 use crate::observe::peaks::Peaks;
 use crate::observe::profiles::Profiles;
 use crate::observe::series::Series;
-use crate::observe::{Observer, StepView};
+use crate::observe::{Observer, Observers, StepView};
 use crate::state::State;
 use serde::Serialize;
+use std::any::Any;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
+
+pub use crate::observe::Observe;
 
 /// Set by a Ctrl-C handler; the driver stops at the next check with [`RunError::Interrupted`].
 pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
@@ -27,38 +30,23 @@ pub struct Stop {
     pub peak_passed_bead: Option<usize>,
 }
 
-/// What to record besides peaks and invariants.
-#[derive(Debug, Clone, Default)]
-pub struct Observe {
-    /// Absolute peak threshold, m/s.
-    pub peak_threshold: f64,
-    /// Snapshot when the leading peak reaches these beads (0-based).
-    pub snapshot_beads: Vec<usize>,
-    /// Snapshots at these times, s.
-    pub snapshot_times: Vec<f64>,
-    /// Sample these beads (0-based) every `series_interval` seconds.
-    pub series_beads: Vec<usize>,
-    pub series_interval: Option<f64>,
-    /// Contacts to follow (0-based: contact i is between beads i and i+1).
-    pub contacts: Vec<usize>,
-    /// Sample energy and momentum every this many steps.
-    pub invariants_every: u64,
-    pub limits: Limits,
-}
-
 /// Why a run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum StopReason {
+    /// It reached `stop.end_time`.
     EndTime,
+    /// The leading peak passed `stop.peak_passed_bead`.
     PeakPassedBead,
 }
 
 /// Cost of a run.
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct RunStats {
+    /// Steps, rejected steps and force evaluations.
     #[serde(flatten)]
     pub counters: Counters,
+    /// Wall-clock time of the run, s.
     pub wall_seconds: f64,
     /// Beads times accepted steps per wall second.
     pub particle_steps_per_second: f64,
@@ -66,20 +54,55 @@ pub struct RunStats {
 
 /// Everything a run produced.
 pub struct RunOutput {
+    /// Cost of the run.
     pub stats: RunStats,
+    /// Why it ended.
     pub stop_reason: StopReason,
+    /// The state at the end.
     pub final_state: State,
+    /// Velocity peaks of every bead.
     pub peaks: Peaks,
+    /// Snapshots of the whole chain.
     pub profiles: Profiles,
+    /// Time series of chosen beads, if asked for.
     pub series: Option<Series>,
+    /// Histories of chosen contacts.
     pub contacts: Contacts,
+    /// Energy over the run.
     pub energy: InvariantSummary,
+    /// Momentum over the run.
     pub momentum: InvariantSummary,
+    /// Observers without a field of their own (added to the set with [`Observers::push`] or
+    /// registered after these fields were fixed); find one with [`RunOutput::observer`].
+    pub other_observers: Vec<Box<dyn Observer>>,
+}
+
+impl RunOutput {
+    /// The observer of type `T`, whether it has a field of its own or not.
+    pub fn observer<T: Observer>(&self) -> Option<&T> {
+        self.observers()
+            .find_map(|o| (o as &dyn Any).downcast_ref::<T>())
+    }
+
+    /// Every observer that may have a result file, in the order the files are written: peaks,
+    /// series, snapshots, contacts, then the others.
+    pub fn observers(&self) -> impl Iterator<Item = &dyn Observer> {
+        let fields: [Option<&dyn Observer>; 4] = [
+            Some(&self.peaks),
+            self.series.as_ref().map(|s| s as &dyn Observer),
+            Some(&self.profiles),
+            Some(&self.contacts),
+        ];
+        fields
+            .into_iter()
+            .flatten()
+            .chain(self.other_observers.iter().map(|o| o.as_ref()))
+    }
 }
 
 /// A generous time limit for the leading peak to reach bead `k`: ten times the time a
 /// monodisperse wave of the chain's heaviest bead and softest contact would take, hopping one
-/// bead every 1.19 (m/k)^{2/5} v^{-1/5} (physics.md 4.4).
+/// bead every 1.19 (m/k)^{2/5} v^{-1/5} (docs/model.md, the Nesterenko wave).
 pub fn peak_time_limit(chain: &Chain, k: usize, speed: f64) -> f64 {
     let m = chain.mass.iter().cloned().fold(0.0, f64::max);
     let kn = chain
@@ -121,6 +144,20 @@ pub fn run(
     observe: &Observe,
     progress: Option<&dyn Fn(f64)>,
 ) -> Result<RunOutput, RunError> {
+    let observers = Observers::new(chain, observe);
+    run_with_observers(chain, initial, method, stop, observers, progress)
+}
+
+/// [`run`] with a set of observers built by the caller (e.g. [`Observers::new`] plus one of
+/// its own, [`Observers::push`]).
+pub fn run_with_observers(
+    chain: &Chain,
+    initial: State,
+    method: &mut dyn Integrator,
+    stop: Stop,
+    mut observers: Observers,
+    progress: Option<&dyn Fn(f64)>,
+) -> Result<RunOutput, RunError> {
     let n = chain.len();
     let wall = Instant::now();
     let max_speed = initial.v.iter().fold(0.0f64, |m, v| m.max(v.abs()));
@@ -135,24 +172,9 @@ pub fn run(
             })
         }
     };
-
-    let mut peaks = Peaks::new(n, observe.peak_threshold);
-    let mut profiles = Profiles::new(&observe.snapshot_beads, &observe.snapshot_times);
-    let mut series = observe
-        .series_interval
-        .map(|dt| Series::new(observe.series_beads.clone(), dt));
-    let mut contacts = Contacts::new(&observe.contacts);
-    let mut invariants = Invariants::new(observe.invariants_every, observe.limits);
     let mut counters = Counters::default();
 
-    check_state(chain, &initial, 0, &observe.limits, n)?;
-    peaks.start(chain, &initial);
-    profiles.start(&initial, &peaks);
-    if let Some(s) = series.as_mut() {
-        s.start(&initial);
-    }
-    contacts.start(chain, &initial);
-    invariants.start(chain, &initial);
+    observers.start(chain, &initial)?;
     method.start(chain, &initial)?;
 
     let mut cur = initial;
@@ -160,7 +182,7 @@ pub fn run(
     let reason;
     loop {
         if let Some(k) = stop.peak_passed_bead {
-            if peaks.first(k).is_some() {
+            if observers.peaks.first(k).is_some() {
                 reason = StopReason::PeakPassedBead;
                 break;
             }
@@ -178,40 +200,37 @@ pub fn run(
             break;
         }
         method.step(chain, &cur, &mut next, t_max, &mut counters)?;
-        let active = method.active_len().unwrap_or(n).min(n);
         let view = StepView {
             prev: &cur,
             cur: &next,
             step: counters.steps,
-            active,
+            active: method.active_len().unwrap_or(n).min(n),
+            interpolated: method.interpolated(),
         };
-        peaks.observe(chain, &view);
-        profiles.observe(&view, &peaks);
-        if let Some(s) = series.as_mut() {
-            s.observe(&view);
-        }
-        contacts.observe(chain, &view);
+        observers.observe(chain, &view)?;
         std::mem::swap(&mut cur, &mut next);
-        // Every `every` accepted steps, at the step's end (not at an observer sub-step: that
-        // is an interpolant, not a state of the method).
-        if counters.steps % invariants.every == 0 && !method.interpolated() {
-            invariants.sample(chain, &cur, counters.steps, active)?;
-        }
         if counters.steps % 1024 == 0 {
             if INTERRUPTED.load(Ordering::Relaxed) {
                 return Err(RunError::Interrupted { time: cur.t });
             }
             if let Some(p) = progress {
                 let f = match stop.peak_passed_bead {
-                    Some(k) => peaks.front() as f64 / (k + 1) as f64,
+                    Some(k) => observers.peaks.front() as f64 / (k + 1) as f64,
                     None => cur.t / t_max,
                 };
                 p(f.clamp(0.0, 1.0));
             }
         }
     }
-    invariants.sample(chain, &cur, counters.steps, n)?;
+    observers.finish(chain, &cur, counters.steps)?;
     let wall_seconds = wall.elapsed().as_secs_f64();
+    let profiles = observers.take::<Profiles>().unwrap_or_default();
+    let series = observers.take::<Series>();
+    let contacts = observers.take::<Contacts>().unwrap_or_default();
+    let invariants = observers
+        .take::<Invariants>()
+        .unwrap_or_else(|| Invariants::new(1, Default::default()));
+    let (peaks, other_observers) = observers.into_parts();
     Ok(RunOutput {
         stats: RunStats {
             counters,
@@ -226,5 +245,6 @@ pub fn run(
         contacts,
         energy: invariants.energy,
         momentum: invariants.momentum,
+        other_observers,
     })
 }

@@ -1,9 +1,12 @@
 //! Contact events of chosen contacts: when they open and close, and their largest overlap,
 //! located inside steps with the cubic Hermite interpolant of the overlap (derivative: the
 //! relative velocity).
+//!
+//! Result file: `contacts.json`, the list of [`ContactHistory`].
 
-use super::{hermite, StepView};
+use super::{hermite, Observe, Observer, StepView};
 use crate::chain::Chain;
+use crate::error::RunError;
 use crate::state::State;
 use serde::Serialize;
 
@@ -22,9 +25,16 @@ pub struct ContactHistory {
     pub max_overlap_time: f64,
 }
 
+/// Contact observer.
 #[derive(Debug, Clone, Default)]
 pub struct Contacts {
+    /// One history per followed contact, in the order asked for.
     pub histories: Vec<ContactHistory>,
+}
+
+/// Registration: contacts are always followed (none when none are asked for).
+pub fn register(_chain: &Chain, o: &Observe) -> Option<Box<dyn Observer>> {
+    Some(Box::new(Contacts::new(&o.contacts)))
 }
 
 impl Contacts {
@@ -41,12 +51,19 @@ impl Contacts {
         }
     }
 
-    /// Overlap of contact `c` and its rate of change.
+    /// Overlap of contact `c` (0-based) and its rate of change.
     fn ends(chain: &Chain, s: &State, c: usize) -> (f64, f64) {
         (chain.overlap(&s.x, c), s.v[c] - s.v[c + 1])
     }
 
-    pub fn start(&mut self, chain: &Chain, s: &State) {
+    /// The contact's history of `contact` (1-based), if it is followed.
+    pub fn history(&self, contact: usize) -> Option<&ContactHistory> {
+        self.histories.iter().find(|h| h.contact == contact)
+    }
+}
+
+impl Observer for Contacts {
+    fn start(&mut self, chain: &Chain, s: &State) -> Result<(), RunError> {
         for h in &mut self.histories {
             let (d, dd) = Self::ends(chain, s, h.contact - 1);
             h.max_overlap = d;
@@ -55,9 +72,10 @@ impl Contacts {
                 h.closings.push(s.t);
             }
         }
+        Ok(())
     }
 
-    pub fn observe(&mut self, chain: &Chain, view: &StepView) {
+    fn observe(&mut self, chain: &Chain, view: &StepView) -> Result<(), RunError> {
         let hstep = view.h();
         for h in &mut self.histories {
             let c = h.contact - 1;
@@ -84,5 +102,15 @@ impl Contacts {
                 h.max_overlap_time = view.cur.t;
             }
         }
+        Ok(())
+    }
+
+    fn file_name(&self) -> Option<&'static str> {
+        (!self.histories.is_empty()).then_some("contacts.json")
+    }
+
+    fn write(&self, w: &mut dyn std::io::Write) -> std::io::Result<()> {
+        serde_json::to_writer_pretty(&mut *w, &self.histories)?;
+        w.write_all(b"\n")
     }
 }

@@ -1,11 +1,14 @@
 //! Energy and momentum over the run, and the health checks that stop a run that has blown up.
 //!
-//! Sampled every `every` steps (and at the first and last state): the energy costs as much as a
-//! force evaluation, so sampling every step would double the cost of velocity Verlet. The
-//! largest error is therefore the largest over the samples; with the default interval of 16
-//! steps and a pulse that takes ~7600 steps to cross one contact, the sampled maximum is within
-//! a fraction of a percent of the true one.
+//! Sampled every `every` steps at a state the method computed (and at the first and last
+//! state): the energy costs as much as a force evaluation, so sampling every step would double
+//! the cost of velocity Verlet. The largest error is therefore the largest over the samples;
+//! at the default interval of 16 steps a pulse takes thousands of steps to cross one contact,
+//! so the sampled maximum is close to the true one.
+//!
+//! No result file: the summaries go to `summary.json`.
 
+use super::{Observe, Observer, StepView};
 use crate::chain::Chain;
 use crate::error::RunError;
 use crate::state::State;
@@ -32,16 +35,22 @@ impl Default for Limits {
     }
 }
 
+/// One conserved quantity over a run.
 #[derive(Debug, Clone, Serialize)]
 pub struct InvariantSummary {
+    /// Value at the initial state.
     pub initial: f64,
+    /// Value at the last sample.
     #[serde(rename = "final")]
     pub final_: f64,
+    /// Largest relative error over the samples.
     pub max_relative_error: f64,
 }
 
+/// Energy and momentum observer, with the run's health checks.
 #[derive(Debug, Clone)]
 pub struct Invariants {
+    /// Sample every this many accepted steps.
     pub every: u64,
     limits: Limits,
     e0: f64,
@@ -49,11 +58,19 @@ pub struct Invariants {
     /// Scale for momentum errors: the larger of |P0| and sum m|v0|, so that a chain with zero
     /// net momentum still gets a relative measure.
     p_scale: f64,
+    /// Energy summary.
     pub energy: InvariantSummary,
+    /// Momentum summary.
     pub momentum: InvariantSummary,
 }
 
+/// Registration: invariants and health checks are part of every run.
+pub fn register(_chain: &Chain, o: &Observe) -> Option<Box<dyn Observer>> {
+    Some(Box::new(Invariants::new(o.invariants_every, o.limits)))
+}
+
 impl Invariants {
+    /// Sample every `every` steps (at least 1); stop a run beyond `limits`.
     pub fn new(every: u64, limits: Limits) -> Self {
         let z = InvariantSummary {
             initial: 0.0,
@@ -71,7 +88,8 @@ impl Invariants {
         }
     }
 
-    pub fn start(&mut self, chain: &Chain, s: &State) {
+    /// Record the initial energy and momentum.
+    pub fn begin(&mut self, chain: &Chain, s: &State) {
         self.e0 = chain.energy(&s.x, &s.v);
         self.p0 = chain.momentum(&s.v);
         let abs_p: f64 = chain.mass.iter().zip(&s.v).map(|(m, v)| m * v.abs()).sum();
@@ -114,6 +132,30 @@ impl Invariants {
             });
         }
         Ok(())
+    }
+}
+
+impl Observer for Invariants {
+    /// Checks the initial state, then records its energy and momentum.
+    fn start(&mut self, chain: &Chain, s: &State) -> Result<(), RunError> {
+        check_state(chain, s, 0, &self.limits, s.v.len())?;
+        self.begin(chain, s);
+        Ok(())
+    }
+
+    /// Every `every` accepted steps, at the step's end (not at an observer sub-step: that is
+    /// an interpolant, not a state of the method).
+    #[inline]
+    fn observe(&mut self, chain: &Chain, view: &StepView) -> Result<(), RunError> {
+        if view.step % self.every == 0 && !view.interpolated {
+            self.sample(chain, view.cur, view.step, view.active)?;
+        }
+        Ok(())
+    }
+
+    /// A last sample of the whole chain.
+    fn finish(&mut self, chain: &Chain, s: &State, steps: u64) -> Result<(), RunError> {
+        self.sample(chain, s, steps, s.v.len())
     }
 }
 

@@ -10,11 +10,14 @@
 //!   the pulse's *arrival* at bead j (the paper's "time to reach amplitude").
 //! - the *largest peak* is the largest local maximum over the whole run. The two differ where
 //!   the leading pulse breaks up (gamma near 0.6) or a light bead's velocity has two humps
-//!   (gamma 0.2-0.3); physics.md 5.1.
+//!   (gamma 0.2-0.3); docs/definitions.md.
 //! - the *onset* is when `v_j` first rises through the threshold (linear interpolation).
+//!
+//! Result file: `peaks.csv`, one [`PeakRow`] per bead.
 
 use super::{hermite, Observer, StepView};
 use crate::chain::Chain;
+use crate::error::RunError;
 use crate::state::State;
 use serde::Serialize;
 
@@ -30,9 +33,66 @@ pub struct Peak {
 /// What is known of one bead's peaks.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct BeadPeaks {
+    /// The first peak above the threshold: the leading pulse's arrival.
     pub first: Option<Peak>,
+    /// The largest peak over the run.
     pub largest: Option<Peak>,
+    /// When the velocity first rose through the threshold, s.
     pub onset: Option<f64>,
+}
+
+/// One row of `peaks.csv` and of `summary.json`'s `peaks`.
+#[derive(Debug, Clone, Copy, Serialize, PartialEq)]
+pub struct PeakRow {
+    /// 1-based bead index.
+    pub bead: usize,
+    /// Time of the first peak (the pulse's arrival), s; NaN if none.
+    pub time: f64,
+    /// Velocity at the first peak, m/s.
+    pub velocity: f64,
+    /// Time of the largest peak over the run, s.
+    pub max_time: f64,
+    /// Velocity at the largest peak, m/s.
+    pub max_velocity: f64,
+    /// When the bead's velocity first rose through the threshold, s.
+    pub onset_time: f64,
+}
+
+/// Columns of `peaks.csv`, the fields of [`PeakRow`].
+pub const PEAK_COLUMNS: [&str; 6] = [
+    "bead",
+    "time",
+    "velocity",
+    "max_time",
+    "max_velocity",
+    "onset_time",
+];
+
+/// Whether bead `i` has a peak at the initial state: it starts moving faster than `threshold`
+/// with `a <= 0` (the striker).
+#[inline(always)]
+pub fn peak_at_start(s: &State, i: usize, threshold: f64) -> bool {
+    s.a[i] <= 0.0 && s.v[i] > threshold
+}
+
+/// The velocity maximum inside a step from `t0` of length `h` whose velocity goes from `v0` to
+/// `v1` and acceleration from `a0 > 0` to `a1 <= 0`: the maximum of the cubic Hermite
+/// interpolant.
+#[inline(always)]
+pub fn maximum_in_step(t0: f64, h: f64, v0: f64, a0: f64, v1: f64, a1: f64) -> Peak {
+    let (th, vmax) = hermite::maximum(v0, a0, v1, a1, h);
+    Peak {
+        time: t0 + th * h,
+        velocity: vmax,
+    }
+}
+
+/// The velocity peak of bead `i` inside the step, if its acceleration falls through zero there.
+#[inline]
+pub fn peak_in_step(view: &StepView, i: usize) -> Option<Peak> {
+    let (p, c) = (view.prev, view.cur);
+    (p.a[i] > 0.0 && c.a[i] <= 0.0)
+        .then(|| maximum_in_step(p.t, view.h(), p.v[i], p.a[i], c.v[i], c.a[i]))
 }
 
 /// Peak observer for every bead.
@@ -55,6 +115,7 @@ impl Peaks {
         }
     }
 
+    /// What is known of every bead's peaks, bead 0 first.
     pub fn beads(&self) -> &[BeadPeaks] {
         &self.beads
     }
@@ -67,6 +128,23 @@ impl Peaks {
     /// Highest 0-based bead index up to which every bead has its first peak, plus one.
     pub fn front(&self) -> usize {
         self.front
+    }
+
+    /// The peak table, one row per bead; beads without a peak get NaN (written `NaN` in CSV
+    /// and `null` in JSON).
+    pub fn rows(&self) -> Vec<PeakRow> {
+        self.row_iter().collect()
+    }
+
+    fn row_iter(&self) -> impl Iterator<Item = PeakRow> + '_ {
+        self.beads.iter().enumerate().map(|(i, b)| PeakRow {
+            bead: i + 1,
+            time: b.first.map_or(f64::NAN, |p| p.time),
+            velocity: b.first.map_or(f64::NAN, |p| p.velocity),
+            max_time: b.largest.map_or(f64::NAN, |p| p.time),
+            max_velocity: b.largest.map_or(f64::NAN, |p| p.velocity),
+            onset_time: b.onset.unwrap_or(f64::NAN),
+        })
     }
 
     fn record(&mut self, i: usize, p: Peak) {
@@ -87,9 +165,9 @@ impl Peaks {
 }
 
 impl Observer for Peaks {
-    fn start(&mut self, _chain: &Chain, s: &State) {
+    fn start(&mut self, _chain: &Chain, s: &State) -> Result<(), RunError> {
         for i in 0..s.v.len() {
-            if s.a[i] <= 0.0 && s.v[i] > self.threshold {
+            if peak_at_start(s, i, self.threshold) {
                 self.record(
                     i,
                     Peak {
@@ -101,12 +179,22 @@ impl Observer for Peaks {
             }
         }
         self.advance_front();
+        Ok(())
     }
 
-    fn observe(&mut self, _chain: &Chain, view: &StepView) {
+    fn observe(&mut self, _chain: &Chain, view: &StepView) -> Result<(), RunError> {
         // One dispatch per step: the whole scan is compiled for the widest SIMD level.
         crate::dispatch!(crate::simd::level(), self.scan(view));
         self.advance_front();
+        Ok(())
+    }
+
+    fn file_name(&self) -> Option<&'static str> {
+        Some("peaks.csv")
+    }
+
+    fn write(&self, w: &mut dyn std::io::Write) -> std::io::Result<()> {
+        super::write_csv(w, &PEAK_COLUMNS, self.row_iter())
     }
 }
 
@@ -128,14 +216,7 @@ impl Peaks {
             if any_event(thr, &a0[r.clone()], &a1[r.clone()], &v0[r.clone()], &v1[r]) {
                 for i in start..end {
                     if a0[i] > 0.0 && a1[i] <= 0.0 {
-                        let (th, vmax) = hermite::maximum(v0[i], a0[i], v1[i], a1[i], h);
-                        self.record(
-                            i,
-                            Peak {
-                                time: p.t + th * h,
-                                velocity: vmax,
-                            },
-                        );
+                        self.record(i, maximum_in_step(p.t, h, v0[i], a0[i], v1[i], a1[i]));
                     }
                     if v0[i] < thr && v1[i] >= thr && self.beads[i].onset.is_none() {
                         self.beads[i].onset = Some(p.t + h * (thr - v0[i]) / (v1[i] - v0[i]));
