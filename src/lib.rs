@@ -3,7 +3,8 @@
 //!
 //! The problem ([`chain`]: forces, energy, Jacobian) is separate from the methods
 //! ([`integrators`], one file each behind one trait), and the observers ([`observe`]) see every
-//! method the same way. [`run`] is the one driver loop; [`config`] reads and validates TOML.
+//! method the same way. [`run`] is the one driver loop; [`config`] reads and validates TOML;
+//! [`measure`] turns a finished run into numbers.
 //!
 //! ```
 //! use granchain::config::Config;
@@ -23,6 +24,7 @@ pub mod cli;
 pub mod config;
 pub mod error;
 pub mod integrators;
+pub mod measure;
 pub mod observe;
 pub mod output;
 pub mod progress;

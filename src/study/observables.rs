@@ -8,10 +8,31 @@
 //! - `energy`: the run's largest relative energy error `max |E(t) - E0| / E0`. Energy is
 //!   conserved exactly, so this needs no reference and is never flagged.
 //!
-//! A bead whose peak a run missed makes its error infinite.
+//! A bead whose peak a run missed makes its error infinite. The quantities are read from a run
+//! with [`crate::measure`].
 
 use super::problem::Observed;
+use crate::measure;
+use crate::run::RunOutput;
 use serde::Serialize;
+
+/// What a study compares of one run: arrival time and velocity of `beads` (0-based), the final
+/// state and the largest energy error.
+pub fn observed(out: &RunOutput, beads: &[usize]) -> Observed {
+    Observed {
+        arrival: beads
+            .iter()
+            .map(|&b| measure::arrival_time(out, b + 1))
+            .collect(),
+        peak: beads
+            .iter()
+            .map(|&b| measure::arrival_velocity(out, b + 1))
+            .collect(),
+        x: out.final_state.x.clone(),
+        v: out.final_state.v.clone(),
+        energy_error: measure::energy_error(out),
+    }
+}
 
 /// What `advise` is asked to meet and what a study reports.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
@@ -66,20 +87,9 @@ fn max_rel(a: &[f64], r: &[f64]) -> f64 {
 }
 
 /// The difference between two final states, relative to the reference's displacement scale
-/// and the velocity scale `v_scale`.
+/// and the velocity scale `v_scale` ([`measure::state_difference`]); infinite if not a number.
 pub fn state_difference(run: &Observed, reference: &Observed, v_scale: f64) -> f64 {
-    let xs = reference.x.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    let dx = run
-        .x
-        .iter()
-        .zip(&reference.x)
-        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-    let dv = run
-        .v
-        .iter()
-        .zip(&reference.v)
-        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-    let e = dx / xs.max(f64::MIN_POSITIVE) + dv / v_scale;
+    let e = measure::state_difference(&run.x, &run.v, &reference.x, &reference.v, v_scale);
     if e.is_nan() {
         f64::INFINITY
     } else {

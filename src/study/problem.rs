@@ -175,20 +175,7 @@ pub fn measure(problem: &Problem, setting: &Setting) -> Result<Measurement, RunE
         (Some(a), Some(b)) if b > a => b - a,
         _ => wall_seconds,
     };
-    let pick = |f: fn(crate::observe::peaks::Peak) -> f64| -> Vec<f64> {
-        problem
-            .beads
-            .iter()
-            .map(|&b| out.peaks.first(b).map_or(f64::NAN, f))
-            .collect()
-    };
-    let observed = Observed {
-        arrival: pick(|p| p.time),
-        peak: pick(|p| p.velocity),
-        x: out.final_state.x.clone(),
-        v: out.final_state.v.clone(),
-        energy_error: out.energy.max_relative_error,
-    };
+    let observed = super::observables::observed(&out, &problem.beads);
     Ok(Measurement {
         counters: out.stats.counters,
         wall_seconds,

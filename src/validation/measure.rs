@@ -2,13 +2,15 @@
 //!
 //! Single-run observables share one run of the case per method; sweeps (the power law and the
 //! convergence order) run their own series. Every run goes through [`crate::run::run`], the
-//! same driver and observers `granchain run` uses.
+//! same driver and observers `granchain run` uses, and every quantity is read from the run with
+//! [`crate::measure`].
 
 use super::case::{Case, Observable};
 use super::reference::{Aux, Value};
 use crate::chain::Chain;
 use crate::config::{Config, Resolved};
 use crate::integrators::{self, MethodEntry, METHODS};
+use crate::measure;
 use crate::run::{run, RunOutput, Stop};
 use crate::state::State;
 use crate::theory;
@@ -119,13 +121,13 @@ pub fn measure(
         }
         Observable::ContactDuration { contact } => {
             let h = contact_history(out, contact)?;
-            let (Some(&c), Some(&rel)) = (h.closings.first(), h.releases.first()) else {
+            let Some(duration) = measure::contact_duration(h) else {
                 return Err(format!(
                     "contact {contact} did not close and release during the run"
                 ));
             };
             scalar(
-                rel - c,
+                duration,
                 none,
                 format!(
                     "{} closings, {} releases",
@@ -160,8 +162,8 @@ pub fn measure(
             let t = velocity_fwhm_time(out, bead)?;
             scalar(t * w.nu, w, format!("FWHM {t:.6e} s at bead {bead}"))
         }
-        Observable::EnergyError => scalar(out.energy.max_relative_error, none, String::new()),
-        Observable::MomentumError => scalar(out.momentum.max_relative_error, none, String::new()),
+        Observable::EnergyError => scalar(measure::energy_error(out), none, String::new()),
+        Observable::MomentumError => scalar(measure::momentum_error(out), none, String::new()),
         Observable::BcaJumpAgreement { from, to } => {
             let p = first_peaks(out, from, to)?;
             let (mut agree, mut total) = (0usize, 0usize);
@@ -193,12 +195,12 @@ pub fn measure(
             scalar(agree as f64 / total as f64, none, note)
         }
         Observable::FirstPeakVelocities { from, to } => Ok((
-            Value::Vector(vector(out, from, to, |p| p.velocity)),
+            Value::Vector(vector(out, from, to, measure::arrival_velocity)),
             none,
             String::new(),
         )),
         Observable::ArrivalTimes { from, to } => Ok((
-            Value::Vector(vector(out, from, to, |p| p.time)),
+            Value::Vector(vector(out, from, to, measure::arrival_time)),
             none,
             String::new(),
         )),
@@ -212,51 +214,25 @@ fn contact_history(
     out: &RunOutput,
     contact: usize,
 ) -> Result<&crate::observe::contacts::ContactHistory, String> {
-    out.contacts
-        .histories
-        .iter()
-        .find(|h| h.contact == contact)
-        .ok_or_else(|| format!("contact {contact} was not observed"))
+    measure::contact(out, contact).ok_or_else(|| format!("contact {contact} was not observed"))
 }
 
-fn vector(
-    out: &RunOutput,
-    from: usize,
-    to: usize,
-    f: fn(crate::observe::peaks::Peak) -> f64,
-) -> Vec<f64> {
-    (from..=to)
-        .map(|j| out.peaks.first(j - 1).map_or(f64::NAN, f))
-        .collect()
+fn vector(out: &RunOutput, from: usize, to: usize, f: fn(&RunOutput, usize) -> f64) -> Vec<f64> {
+    (from..=to).map(|j| f(out, j)).collect()
 }
 
 fn first_peaks(out: &RunOutput, from: usize, to: usize) -> Result<Vec<f64>, String> {
-    (from..=to)
-        .map(|j| {
-            out.peaks
-                .first(j - 1)
-                .map(|p| p.velocity)
-                .ok_or_else(|| format!("bead {j} had no velocity peak"))
-        })
-        .collect()
+    measure::first_peaks(out, from, to)
+        .map(|p| p.iter().map(|p| p.velocity).collect())
+        .map_err(|j| format!("bead {j} had no velocity peak"))
 }
 
 /// The wave over beads `from..=to`: speed from a least-squares fit of first-peak time against
 /// bead index, mean peak velocity, mean peak overlap of three contacts of the range.
 pub fn wave(r: &Resolved, out: &RunOutput, from: usize, to: usize) -> Result<Aux, String> {
-    let mut js = Vec::new();
-    let mut ts = Vec::new();
-    let mut vs = Vec::new();
-    for j in from..=to {
-        let p = out
-            .peaks
-            .first(j - 1)
-            .ok_or_else(|| format!("bead {j} had no velocity peak (stop too early?)"))?;
-        js.push(j as f64);
-        ts.push(p.time);
-        vs.push(p.velocity);
-    }
-    let slope = least_squares_slope(&js, &ts);
+    let missing = |j: usize| format!("bead {j} had no velocity peak (stop too early?)");
+    let nu = measure::pulse_rate(out, from, to).map_err(missing)?;
+    let v_m = measure::mean_arrival_velocity(out, from, to).map_err(missing)?;
     let mut d = Vec::new();
     for c in wave_contacts(from, to) {
         if let Ok(h) = contact_history(out, c) {
@@ -266,8 +242,8 @@ pub fn wave(r: &Resolved, out: &RunOutput, from: usize, to: usize) -> Result<Aux
     let mid = (from + to) / 2;
     let c = &r.chain;
     Ok(Aux {
-        nu: 1.0 / slope,
-        v_m: vs.iter().sum::<f64>() / vs.len() as f64,
+        nu,
+        v_m,
         delta_m: if d.is_empty() {
             f64::NAN
         } else {
@@ -283,48 +259,10 @@ pub fn wave(r: &Resolved, out: &RunOutput, from: usize, to: usize) -> Result<Aux
 /// peak, crossings located by linear interpolation between samples.
 fn velocity_fwhm_time(out: &RunOutput, bead: usize) -> Result<f64, String> {
     let s = out.series.as_ref().ok_or("no series recorded")?;
-    let col = s
-        .beads
-        .iter()
-        .position(|&b| b == bead - 1)
-        .ok_or("bead not in the series")?;
-    let peak = out
-        .peaks
-        .first(bead - 1)
-        .ok_or_else(|| format!("bead {bead} had no peak"))?;
-    let v: Vec<f64> = s.velocity.iter().map(|row| row[col]).collect();
-    let t = &s.time;
-    let i = t
-        .iter()
-        .position(|&x| x >= peak.time)
-        .ok_or("peak after the last sample")?;
-    let half = 0.5 * peak.velocity;
-    let mut l = i;
-    while l > 0 && v[l] >= half {
-        l -= 1;
-    }
-    let mut r = i;
-    while r + 1 < v.len() && v[r] >= half {
-        r += 1;
-    }
-    if v[l] >= half || v[r] >= half {
-        return Err(format!(
-            "the velocity of bead {bead} does not fall to half its peak inside the series"
-        ));
-    }
-    let cross = |a: usize, b: usize| t[a] + (half - v[a]) / (v[b] - v[a]) * (t[b] - t[a]);
-    Ok(cross(r - 1, r) - cross(l, l + 1))
+    measure::velocity_fwhm(out, s, bead).map_err(|e| e.to_string())
 }
 
-/// Least-squares slope of y against x.
-pub fn least_squares_slope(x: &[f64], y: &[f64]) -> f64 {
-    let n = x.len() as f64;
-    let mx = x.iter().sum::<f64>() / n;
-    let my = y.iter().sum::<f64>() / n;
-    let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
-    let sxx: f64 = x.iter().map(|a| (a - mx) * (a - mx)).sum();
-    sxy / sxx
-}
+pub use crate::measure::least_squares_slope;
 
 /// Power-law sweep: one run per striker speed, slope of ln(speed) against ln(peak velocity).
 pub fn power_law(
@@ -387,7 +325,6 @@ pub fn observed_order(
         .end_time
         .expect("checked when the case was loaded");
     let (xr, vr) = reference_solution(&r.chain, &r.velocities, t_end)?;
-    let xs = xr.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     let vs = vr.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     let mut pts = Vec::new();
     let mut all = Vec::new();
@@ -409,15 +346,7 @@ pub fn observed_order(
         let e = match run(&r.chain, s0, m.as_mut(), stop, &obs, None) {
             Ok(out) => {
                 let s = &out.final_state;
-                let ex =
-                    s.x.iter()
-                        .zip(&xr)
-                        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-                let ev =
-                    s.v.iter()
-                        .zip(&vr)
-                        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-                ex / xs + ev / vs
+                measure::state_difference(&s.x, &s.v, &xr, &vr, vs)
             }
             Err(_) => f64::INFINITY,
         };
@@ -461,7 +390,7 @@ pub fn observed_order(
 /// registry, with 2^17 steps; its own error is estimated against 2^16 steps and must be below
 /// 1e-12 relative (on a smooth problem RK4's error falls 16x per halving, so the estimate
 /// bounds the finer solution's error by a fifteenth of itself). Fails if a contact opens: the
-/// right-hand side is then not smooth (physics.md 6) and no method shows its full order.
+/// right-hand side is then not smooth (docs/order-on-hertz-contacts.md) and no method shows its full order.
 pub fn reference_solution(
     chain: &Chain,
     v0: &[f64],
