@@ -53,11 +53,11 @@ pub struct Invariants {
     /// Sample every this many accepted steps.
     pub every: u64,
     limits: Limits,
-    e0: f64,
-    p0: f64,
+    initial_energy: f64,
+    initial_momentum: f64,
     /// Scale for momentum errors: the larger of |P0| and sum m|v0|, so that a chain with zero
     /// net momentum still gets a relative measure.
-    p_scale: f64,
+    momentum_scale: f64,
     /// Energy summary.
     pub energy: InvariantSummary,
     /// Momentum summary.
@@ -80,9 +80,9 @@ impl Invariants {
         Invariants {
             every: every.max(1),
             limits,
-            e0: 0.0,
-            p0: 0.0,
-            p_scale: 1.0,
+            initial_energy: 0.0,
+            initial_momentum: 0.0,
+            momentum_scale: 1.0,
             energy: z.clone(),
             momentum: z,
         }
@@ -90,14 +90,18 @@ impl Invariants {
 
     /// Record the initial energy and momentum.
     pub fn begin(&mut self, chain: &Chain, s: &State) {
-        self.e0 = chain.energy(&s.x, &s.v);
-        self.p0 = chain.momentum(&s.v);
+        self.initial_energy = chain.energy(&s.x, &s.v);
+        self.initial_momentum = chain.momentum(&s.v);
         let abs_p: f64 = chain.mass.iter().zip(&s.v).map(|(m, v)| m * v.abs()).sum();
-        self.p_scale = self.p0.abs().max(abs_p).max(f64::MIN_POSITIVE);
-        self.energy.initial = self.e0;
-        self.energy.final_ = self.e0;
-        self.momentum.initial = self.p0;
-        self.momentum.final_ = self.p0;
+        self.momentum_scale = self
+            .initial_momentum
+            .abs()
+            .max(abs_p)
+            .max(f64::MIN_POSITIVE);
+        self.energy.initial = self.initial_energy;
+        self.energy.final_ = self.initial_energy;
+        self.momentum.initial = self.initial_momentum;
+        self.momentum.final_ = self.initial_momentum;
     }
 
     /// Sample the invariants and check the state; `step` is the accepted-step count.
@@ -113,12 +117,12 @@ impl Invariants {
         check_state(chain, s, step, &self.limits, a)?;
         let e = chain.energy_prefix(&s.x, &s.v, a);
         let p = chain.momentum(&s.v[..a]);
-        let de = if self.e0 != 0.0 {
-            ((e - self.e0) / self.e0).abs()
+        let de = if self.initial_energy != 0.0 {
+            ((e - self.initial_energy) / self.initial_energy).abs()
         } else {
-            (e - self.e0).abs()
+            (e - self.initial_energy).abs()
         };
-        let dp = ((p - self.p0) / self.p_scale).abs();
+        let dp = ((p - self.initial_momentum) / self.momentum_scale).abs();
         self.energy.final_ = e;
         self.momentum.final_ = p;
         self.energy.max_relative_error = self.energy.max_relative_error.max(de);

@@ -15,8 +15,10 @@ pub struct Series {
     pub beads: Vec<usize>,
     /// Sampling interval, s.
     pub interval: f64,
-    t0: f64,
-    next: u64,
+    /// Time of the first sample, s.
+    start_time: f64,
+    /// Index of the next sample to take.
+    next_sample: u64,
     /// Sample times, s.
     pub time: Vec<f64>,
     /// `velocity[k][j]`: velocity of `beads[j]` at `time[k]`, m/s.
@@ -35,15 +37,15 @@ impl Series {
         Series {
             beads,
             interval,
-            t0: 0.0,
-            next: 0,
+            start_time: 0.0,
+            next_sample: 0,
             time: Vec::new(),
             velocity: Vec::new(),
         }
     }
 
     fn next_time(&self) -> f64 {
-        self.t0 + self.next as f64 * self.interval
+        self.start_time + self.next_sample as f64 * self.interval
     }
 
     /// The velocity samples of one bead (0-based), at [`Series::time`], if it is sampled.
@@ -55,11 +57,11 @@ impl Series {
 
 impl Observer for Series {
     fn start(&mut self, _chain: &Chain, s: &State) -> Result<(), RunError> {
-        self.t0 = s.t;
+        self.start_time = s.t;
         self.time.push(s.t);
         self.velocity
             .push(self.beads.iter().map(|&i| s.v[i]).collect());
-        self.next = 1;
+        self.next_sample = 1;
         Ok(())
     }
 
@@ -72,7 +74,7 @@ impl Observer for Series {
             self.time.push(t);
             self.velocity
                 .push(self.beads.iter().map(|&i| view.velocity_at(i, t)).collect());
-            self.next += 1;
+            self.next_sample += 1;
         }
         Ok(())
     }
