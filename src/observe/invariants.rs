@@ -151,7 +151,7 @@ impl Observer for Invariants {
     /// an interpolant, not a state of the method).
     #[inline]
     fn observe(&mut self, chain: &Chain, view: &StepView) -> Result<(), RunError> {
-        if view.step % self.every == 0 && !view.interpolated {
+        if view.step.is_multiple_of(self.every) && !view.interpolated {
             self.sample(chain, view.cur, view.step, view.active)?;
         }
         Ok(())
