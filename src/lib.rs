@@ -35,7 +35,8 @@
 //! The problem ([`chain`]: forces, energy, Jacobian) is separate from the methods
 //! ([`integrators`], one file each behind one trait, listed in [`integrators::METHODS`]), and
 //! the observers ([`observe`]) see every method the same way. [`run`] is the one driver loop;
-//! [`config`] reads and validates TOML; [`theory`] holds the closed-form results runs are
+//! [`config`] reads and validates TOML; [`measure`] turns a finished run into numbers;
+//! [`theory`] holds the closed-form results runs are
 //! checked against. The model, the definitions of the measured quantities and the numerics
 //! of each method are described in `docs/`.
 
@@ -45,6 +46,7 @@ pub mod config;
 pub mod error;
 pub mod integrators;
 pub mod jobs;
+pub mod measure;
 pub mod numerics;
 pub mod observe;
 pub mod output;

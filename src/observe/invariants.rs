@@ -1,11 +1,14 @@
 //! Energy and momentum over the run, and the health checks that stop a run that has blown up.
 //!
-//! Sampled every `every` steps (and at the first and last state): the energy costs as much as a
-//! force evaluation, so sampling every step would double the cost of velocity Verlet. The
-//! largest error is therefore the largest over the samples; with the default interval of 16
-//! steps and a pulse that takes ~7600 steps to cross one contact, the sampled maximum is within
-//! a fraction of a percent of the true one.
+//! Sampled every `every` steps at a state the method computed (and at the first and last
+//! state): the energy costs as much as a force evaluation, so sampling every step would double
+//! the cost of velocity Verlet. The largest error is therefore the largest over the samples;
+//! at the default interval of 16 steps a pulse takes thousands of steps to cross one contact,
+//! so the sampled maximum is close to the true one.
+//!
+//! No result file: the summaries go to `summary.json`.
 
+use super::{Observe, Observer, StepView};
 use crate::chain::Chain;
 use crate::error::RunError;
 use crate::state::State;
@@ -32,32 +35,42 @@ impl Default for Limits {
     }
 }
 
-/// One invariant (energy or momentum) over a run, in [`crate::run::RunOutput`].
+/// One conserved quantity over a run.
 #[derive(Debug, Clone, Serialize)]
 pub struct InvariantSummary {
-    /// Value at the start (J for energy, kg m/s for momentum).
+    /// Value at the initial state.
     pub initial: f64,
-    /// Value at the end of the run.
+    /// Value at the last sample.
     #[serde(rename = "final")]
     pub final_: f64,
-    /// Largest relative deviation from the initial value over the samples taken.
+    /// Largest relative error over the samples.
     pub max_relative_error: f64,
 }
 
+/// Energy and momentum observer, with the run's health checks.
 #[derive(Debug, Clone)]
 pub struct Invariants {
+    /// Sample every this many accepted steps.
     pub every: u64,
     limits: Limits,
-    e0: f64,
-    p0: f64,
+    initial_energy: f64,
+    initial_momentum: f64,
     /// Scale for momentum errors: the larger of |P0| and sum m|v0|, so that a chain with zero
     /// net momentum still gets a relative measure.
-    p_scale: f64,
+    momentum_scale: f64,
+    /// Energy summary.
     pub energy: InvariantSummary,
+    /// Momentum summary.
     pub momentum: InvariantSummary,
 }
 
+/// Registration: invariants and health checks are part of every run.
+pub fn register(_chain: &Chain, o: &Observe) -> Option<Box<dyn Observer>> {
+    Some(Box::new(Invariants::new(o.invariants_every, o.limits)))
+}
+
 impl Invariants {
+    /// Sample every `every` steps (at least 1); stop a run beyond `limits`.
     pub fn new(every: u64, limits: Limits) -> Self {
         let z = InvariantSummary {
             initial: 0.0,
@@ -67,23 +80,28 @@ impl Invariants {
         Invariants {
             every: every.max(1),
             limits,
-            e0: 0.0,
-            p0: 0.0,
-            p_scale: 1.0,
+            initial_energy: 0.0,
+            initial_momentum: 0.0,
+            momentum_scale: 1.0,
             energy: z.clone(),
             momentum: z,
         }
     }
 
-    pub fn start(&mut self, chain: &Chain, s: &State) {
-        self.e0 = chain.energy(&s.x, &s.v);
-        self.p0 = chain.momentum(&s.v);
+    /// Record the initial energy and momentum.
+    pub fn begin(&mut self, chain: &Chain, s: &State) {
+        self.initial_energy = chain.energy(&s.x, &s.v);
+        self.initial_momentum = chain.momentum(&s.v);
         let abs_p: f64 = chain.mass.iter().zip(&s.v).map(|(m, v)| m * v.abs()).sum();
-        self.p_scale = self.p0.abs().max(abs_p).max(f64::MIN_POSITIVE);
-        self.energy.initial = self.e0;
-        self.energy.final_ = self.e0;
-        self.momentum.initial = self.p0;
-        self.momentum.final_ = self.p0;
+        self.momentum_scale = self
+            .initial_momentum
+            .abs()
+            .max(abs_p)
+            .max(f64::MIN_POSITIVE);
+        self.energy.initial = self.initial_energy;
+        self.energy.final_ = self.initial_energy;
+        self.momentum.initial = self.initial_momentum;
+        self.momentum.final_ = self.initial_momentum;
     }
 
     /// Sample the invariants and check the state; `step` is the accepted-step count.
@@ -99,12 +117,12 @@ impl Invariants {
         check_state(chain, s, step, &self.limits, a)?;
         let e = chain.energy_prefix(&s.x, &s.v, a);
         let p = chain.momentum(&s.v[..a]);
-        let de = if self.e0 != 0.0 {
-            ((e - self.e0) / self.e0).abs()
+        let de = if self.initial_energy != 0.0 {
+            ((e - self.initial_energy) / self.initial_energy).abs()
         } else {
-            (e - self.e0).abs()
+            (e - self.initial_energy).abs()
         };
-        let dp = ((p - self.p0) / self.p_scale).abs();
+        let dp = ((p - self.initial_momentum) / self.momentum_scale).abs();
         self.energy.final_ = e;
         self.momentum.final_ = p;
         self.energy.max_relative_error = self.energy.max_relative_error.max(de);
@@ -118,6 +136,30 @@ impl Invariants {
             });
         }
         Ok(())
+    }
+}
+
+impl Observer for Invariants {
+    /// Checks the initial state, then records its energy and momentum.
+    fn start(&mut self, chain: &Chain, s: &State) -> Result<(), RunError> {
+        check_state(chain, s, 0, &self.limits, s.v.len())?;
+        self.begin(chain, s);
+        Ok(())
+    }
+
+    /// Every `every` accepted steps, at the step's end (not at an observer sub-step: that is
+    /// an interpolant, not a state of the method).
+    #[inline]
+    fn observe(&mut self, chain: &Chain, view: &StepView) -> Result<(), RunError> {
+        if view.step.is_multiple_of(self.every) && !view.interpolated {
+            self.sample(chain, view.cur, view.step, view.active)?;
+        }
+        Ok(())
+    }
+
+    /// A last sample of the whole chain.
+    fn finish(&mut self, chain: &Chain, s: &State, steps: u64) -> Result<(), RunError> {
+        self.sample(chain, s, steps, s.v.len())
     }
 }
 
