@@ -23,6 +23,7 @@ pub mod cli;
 pub mod config;
 pub mod error;
 pub mod integrators;
+pub mod kernels;
 pub mod observe;
 pub mod output;
 pub mod progress;

@@ -1,18 +1,21 @@
 //! The Jacobian of the accelerations with respect to the displacements, `J = M^{-1} dF/dx`.
 //!
 //! Forces couple only neighbours, so `J` is tridiagonal and symmetric up to the mass scaling.
-//! The contact's tangent stiffness is `g = n k d^{n-1}` (zero for an open contact). Both the
+//! The contact's tangent stiffness `g = dF/dd` comes from its law
+//! ([`super::law::Law::tangent`]; `n k d^{n-1}` for a power law, zero for an open contact). Both the
 //! assembled matrix and the matrix-vector product are written without branches on the
 //! overlap, so that a NaN probe (diffsol's sparsity detection) reaches every coupled entry.
 
-use super::law::{Hertz, Law, Power};
-use super::{Chain, ContactLaw};
+use super::Chain;
 
 /// A tridiagonal matrix: `lower[i] = J[i+1][i]`, `diag[i] = J[i][i]`, `upper[i] = J[i][i+1]`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Tridiagonal {
+    /// Sub-diagonal, `N - 1` entries.
     pub lower: Vec<f64>,
+    /// Diagonal, `N` entries.
     pub diag: Vec<f64>,
+    /// Super-diagonal, `N - 1` entries.
     pub upper: Vec<f64>,
 }
 
@@ -21,12 +24,7 @@ impl Chain {
         // `d.max(0.0)` would turn NaN into 0: use a multiply by the step instead.
         let open = if d > 0.0 { 1.0 } else { 0.0 };
         let d_pos = if d.is_nan() { d } else { d * open };
-        let n = self.law.exponent();
-        let p = match self.law {
-            ContactLaw::Hertz => Hertz.pow_n_minus_1(d_pos),
-            ContactLaw::Power(n) => Power(n).pow_n_minus_1(d_pos),
-        };
-        n * k * p
+        self.law.tangent(k, d_pos)
     }
 
     /// Tangent stiffness of every contact and of the walls: (left wall, contacts, right wall).

@@ -1,12 +1,17 @@
-//! The chain model: beads on a line, neighbour contacts, optional walls and precompression.
+//! The chain model: beads on a line, neighbour contacts and their laws, optional walls and
+//! precompression; the forces, the energy and the Jacobian as functions of the state, and
+//! the builders.
 //!
-//! Nothing here knows about integrators. A method sees the chain only through
+//! Nothing here knows about integrators or kernels. The loops that evaluate the forces fast
+//! for every law and SIMD level ([`Chain::accelerations`], the fused steps of the methods)
+//! are in [`crate::kernels`], which builds on this model. A method sees the chain through
 //! [`Chain::accelerations`] (the hot loop), the invariants ([`Chain::energy`],
-//! [`Chain::momentum`]) and the Jacobian ([`Chain::jacobian`]).
+//! [`Chain::momentum`]) and the Jacobian ([`Chain::jacobian`]). A contact law is one file in
+//! [`law`].
 //!
 //! Coordinates are *displacements* `u_i` from the initial (static) positions, never absolute
 //! centres: overlaps are ~1e-3 of the spacing, so forming them from absolute positions would
-//! lose three digits (physics.md 1.1). Beads are indexed from 0 in code and from 1 in every
+//! lose three digits (docs/model.md). Beads are indexed from 0 in code and from 1 in every
 //! file a user reads or writes.
 
 mod builder;
@@ -16,10 +21,6 @@ pub mod forces;
 mod jacobian;
 pub mod law;
 pub mod material;
-#[cfg(target_arch = "x86_64")]
-pub(crate) mod sweep_avx2;
-#[cfg(target_arch = "x86_64")]
-pub(crate) mod sweep_avx512;
 
 pub use builder::{sphere_mass as builder_sphere_mass, ChainBuilder, Segment};
 pub use jacobian::Tridiagonal;

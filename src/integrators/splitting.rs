@@ -26,9 +26,9 @@
 
 use super::active::ActiveRegion;
 use super::{Counters, Integrator, MethodInfo, StepClock};
-use crate::chain::forces::BLOCK;
 use crate::chain::Chain;
 use crate::error::RunError;
+use crate::kernels::BLOCK;
 use crate::simd::Level;
 use crate::state::State;
 
@@ -234,7 +234,7 @@ impl Integrator for SplittingMethod {
             let hi = if full { n } else { region.stage_end(n) };
             let c = kicks[i] * h;
             let d = if i < s { drifts[i] * h } else { 0.0 };
-            chain.kick_drift_stage(self.level, next, c, d, hi, &mut self.forces);
+            crate::kernels::kick_drift::stage(self.level, chain, next, c, d, hi, &mut self.forces);
             region.grow(&next.x, &next.v, &next.a, hi);
             region.wrote(next, hi);
         }

@@ -16,10 +16,9 @@
 use super::active::ActiveRegion;
 use super::splitting::Splitting;
 use super::{Counters, Integrator, MethodEntry, MethodInfo, Settings, StepClock};
-use crate::chain::forces::BLOCK;
-use crate::chain::law::{Hertz, Law, Power};
-use crate::chain::{Chain, ContactLaw};
+use crate::chain::Chain;
 use crate::error::RunError;
+use crate::kernels::{velocity_verlet as kernel, BLOCK};
 use crate::simd::Level;
 use crate::state::State;
 
@@ -123,7 +122,7 @@ impl Integrator for VelocityVerlet {
         match self.path {
             Path::Plain => plain_step(chain, h, cur, next),
             Path::FusedFull(level) => {
-                fused_step_at(level, chain, h, cur, next, n, &mut self.forces)
+                kernel::step(level, chain, h, cur, next, 0, n, &mut self.forces)
             }
             Path::Fused(level) => {
                 // Only the first bead beyond the active region can start to move (its left
@@ -131,7 +130,7 @@ impl Integrator for VelocityVerlet {
                 // Likewise at the other end: beads before the last quiet one stay zero.
                 let (lo, hi) = (self.region.stage_start(), self.region.stage_end(n));
                 self.region.prepare_range(next, lo, hi);
-                fused_range_at(level, chain, h, cur, next, lo, hi, &mut self.forces);
+                kernel::step(level, chain, h, cur, next, lo, hi, &mut self.forces);
                 self.region.grow_range(&next.x, &next.v, &next.a, lo, hi);
             }
         }
@@ -158,146 +157,5 @@ fn plain_step(chain: &Chain, h: f64, cur: &State, next: &mut State) {
     chain.accelerations(&next.x, &mut next.a);
     for (vn, &a1) in next.v.iter_mut().zip(&next.a) {
         *vn += half_h * a1;
-    }
-}
-
-/// The fused sweep over beads `0..hi` compiled for `level`.
-/// `f`: scratch of at least `BLOCK + 1` entries.
-pub fn fused_step_at(
-    level: Level,
-    chain: &Chain,
-    h: f64,
-    cur: &State,
-    next: &mut State,
-    hi: usize,
-    f: &mut [f64],
-) {
-    fused_range_at(level, chain, h, cur, next, 0, hi, f)
-}
-
-/// The fused sweep over beads `lo..hi` compiled for `level`; beads `0..lo` and `hi..N` of
-/// `cur` must be exactly zero when `lo > 0` or `hi < N`, and `lo < hi` unless both are 0.
-#[allow(clippy::too_many_arguments)]
-pub fn fused_range_at(
-    level: Level,
-    chain: &Chain,
-    h: f64,
-    cur: &State,
-    next: &mut State,
-    lo: usize,
-    hi: usize,
-    f: &mut [f64],
-) {
-    let pre = chain.precompression != 0.0;
-    #[cfg(target_arch = "x86_64")]
-    if level == Level::Avx512 && chain.law == ContactLaw::Hertz {
-        // SAFETY: the level is never above what the CPU supports (`simd::level`).
-        unsafe {
-            if pre {
-                crate::chain::sweep_avx512::velocity_verlet::<true>(chain, h, cur, next, lo, hi);
-            } else {
-                crate::chain::sweep_avx512::velocity_verlet::<false>(chain, h, cur, next, lo, hi);
-            }
-        }
-        return;
-    }
-    #[cfg(target_arch = "x86_64")]
-    if level == Level::Avx2 && chain.law == ContactLaw::Hertz {
-        // SAFETY: as above.
-        unsafe {
-            if pre {
-                crate::chain::sweep_avx2::velocity_verlet::<true>(chain, h, cur, next, lo, hi);
-            } else {
-                crate::chain::sweep_avx2::velocity_verlet::<false>(chain, h, cur, next, lo, hi);
-            }
-        }
-        return;
-    }
-    match (chain.law, pre) {
-        (ContactLaw::Hertz, false) => crate::dispatch!(
-            level,
-            fused::<Hertz, false>(chain, Hertz, h, cur, next, lo, hi, f)
-        ),
-        (ContactLaw::Hertz, true) => crate::dispatch!(
-            level,
-            fused::<Hertz, true>(chain, Hertz, h, cur, next, lo, hi, f)
-        ),
-        (ContactLaw::Power(p), false) => {
-            fused::<Power, false>(chain, Power(p), h, cur, next, lo, hi, f)
-        }
-        (ContactLaw::Power(p), true) => {
-            fused::<Power, true>(chain, Power(p), h, cur, next, lo, hi, f)
-        }
-    }
-}
-
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn fused<L: Law, const PRE: bool>(
-    chain: &Chain,
-    law: L,
-    h: f64,
-    cur: &State,
-    next: &mut State,
-    lo: usize,
-    hi: usize,
-    f: &mut [f64],
-) {
-    let n = chain.len();
-    let half_h = 0.5 * h;
-    let (x, v, a) = (&cur.x[..n], &cur.v[..n], &cur.a[..n]);
-    let (xn, vn, an) = (&mut next.x[..n], &mut next.v[..n], &mut next.a[..n]);
-    let f = &mut f[..BLOCK + 1];
-    let mut f_prev = 0.0;
-    let mut b = lo;
-    while b < hi {
-        let e = (b + BLOCK).min(hi); // beads b..e are updated
-        let xe = (e + 1).min(n); // drift b..xe: contact e-1 needs bead e
-        for (((xo, &xi), &vi), &ai) in xn[b..xe]
-            .iter_mut()
-            .zip(&x[b..xe])
-            .zip(&v[b..xe])
-            .zip(&a[b..xe])
-        {
-            *xo = xi + h * (vi + half_h * ai);
-        }
-        if b == lo {
-            // The left boundary, or contact lo-1 between two beads at rest (drifted exactly as
-            // the full sweep would).
-            let l = lo.max(1) - 1;
-            let xl = x[l] + h * (v[l] + half_h * a[l]);
-            f_prev = chain.force_left_of::<L, PRE>(law, lo, xl, xn[lo]);
-        }
-        f[0] = f_prev;
-        let ce = e.min(n - 1); // contacts b..ce
-        let m = ce - b;
-        {
-            let (xl, xr) = (&xn[b..ce], &xn[b + 1..ce + 1]);
-            let k = &chain.stiffness[b..ce];
-            let d0 = &chain.rest_overlap[b..ce];
-            let fo = &mut f[1..m + 1];
-            for i in 0..m {
-                let mut d = xl[i] - xr[i];
-                if PRE {
-                    d += d0[i];
-                }
-                fo[i] = k[i] * law.pow_n(d.max(0.0));
-            }
-        }
-        if e == n {
-            f[n - b] = chain.right_boundary_force(law, xn[n - 1]);
-        }
-        let len = e - b;
-        let inv_m = &chain.inv_mass[b..e];
-        let (fl, fr) = (&f[..len], &f[1..len + 1]);
-        let (vo, ao) = (&mut vn[b..e], &mut an[b..e]);
-        let (vi, ai) = (&v[b..e], &a[b..e]);
-        for i in 0..len {
-            let acc = (fl[i] - fr[i]) * inv_m[i];
-            ao[i] = acc;
-            vo[i] = (vi[i] + half_h * ai[i]) + half_h * acc;
-        }
-        f_prev = f[len];
-        b = e;
     }
 }

@@ -1,9 +1,11 @@
-//! Hand-written AVX-512 single-pass sweeps for the Hertz law: the fused velocity-Verlet step
-//! and the fused kick-drift stage of the splitting methods.
+//! Hand-written AVX-512 single-pass kernels for the Hertz law: the force kernel (whole chain
+//! or prefix), the fused velocity-Verlet step and the fused kick-drift stage of the splitting
+//! methods.
 //!
-//! Why by hand: the blocked sweeps in `forces.rs` and `velocity_verlet.rs` make separate
-//! passes over a block (drift, contact forces, kick). The force pass is bound by the square
-//! root unit and the other passes by loads and stores; run one after the other they add up.
+//! Why by hand: the blocked portable kernels ([`super::velocity_verlet`],
+//! [`super::kick_drift`]) make separate passes over a block (drift, contact forces, kick).
+//! The force pass is bound by the square root unit and the other passes by loads and stores;
+//! run one after the other they add up.
 //! Here one loop does everything for eight beads at a time, so the square roots of one chunk
 //! overlap the loads, stores and multiplies of the others. The contact force `f_{i-1}` that
 //! bead `i` needs from the previous chunk is carried in a register and shifted in with
@@ -16,7 +18,7 @@
 
 #![cfg(target_arch = "x86_64")]
 
-use super::Chain;
+use crate::chain::Chain;
 use crate::state::State;
 use std::arch::x86_64::*;
 
@@ -42,7 +44,7 @@ fn lanes(r: usize) -> __mmask8 {
     ((1u32 << r) - 1) as __mmask8
 }
 
-/// One velocity-Verlet step over beads `0..hi` (see `velocity_verlet::fused`, whose results
+/// One velocity-Verlet step over beads `0..hi` (see [`super::velocity_verlet::step`], whose results
 /// this reproduces bit for bit). Beads `hi..N` of `cur` must be exactly zero when `hi < N`.
 ///
 /// # Safety
@@ -57,7 +59,7 @@ pub(crate) unsafe fn velocity_verlet<const PRE: bool>(
     hi: usize,
 ) {
     let n = chain.len();
-    let (f_left, f_right) = chain.vv_sweep_ends::<PRE>(h, cur, next, lo, hi);
+    let (f_left, f_right) = super::vv_ends::<PRE>(chain, h, cur, next, lo, hi);
     let half_h = 0.5 * h;
     let (x, v, a) = (cur.x.as_ptr(), cur.v.as_ptr(), cur.a.as_ptr());
     let (xn, vn, an) = (
@@ -150,7 +152,7 @@ pub(crate) unsafe fn velocity_verlet<const PRE: bool>(
     }
 }
 
-/// One in-place kick-drift stage over beads `0..hi` (see `Chain::kick_drift_stage`, whose
+/// One in-place kick-drift stage over beads `0..hi` (see [`super::kick_drift::stage`], whose
 /// results this reproduces bit for bit): `a = accelerations(x)`, `v += c a` unless `c == 0`,
 /// `x += d v` unless `d == 0`.
 ///
@@ -167,7 +169,7 @@ pub(crate) unsafe fn kick_drift_stage<const PRE: bool>(
     let n = chain.len();
     assert!(s.v.len() == n && s.a.len() == n);
     // Boundary forces from the displacements before this stage's drift.
-    let (f_left, f_right) = chain.sweep_ends(&s.x, s.a.len(), hi);
+    let (f_left, f_right) = super::ends(chain, &s.x, s.a.len(), hi);
     let (x, v, a) = (s.x.as_mut_ptr(), s.v.as_mut_ptr(), s.a.as_mut_ptr());
     let (k, d0, inv_m) = (
         chain.stiffness.as_ptr(),
@@ -243,7 +245,7 @@ pub(crate) unsafe fn accelerations<const PRE: bool>(
     m: usize,
 ) {
     let n = chain.len();
-    let (f_left, f_right) = chain.sweep_ends(x, a.len(), m);
+    let (f_left, f_right) = super::ends(chain, x, a.len(), m);
     let (xp, ap) = (x.as_ptr(), a.as_mut_ptr());
     let (k, d0, inv_m) = (
         chain.stiffness.as_ptr(),

@@ -1,10 +1,11 @@
-//! The single-pass sweeps of [`super::sweep_avx512`] at AVX2 width (four beads per chunk), for
+//! The velocity-Verlet and kick-drift kernels of [`super::avx512`] at AVX2 width (four beads
+//! per chunk), for
 //! CPUs without AVX-512 and for those on which 256-bit code runs faster. Same operations, same
 //! bits (tests/simd.rs).
 
 #![cfg(target_arch = "x86_64")]
 
-use super::Chain;
+use crate::chain::Chain;
 use crate::state::State;
 use std::arch::x86_64::*;
 
@@ -23,7 +24,7 @@ unsafe fn rotate(f: __m256d) -> __m256d {
     _mm256_permute4x64_pd::<0b10_01_00_11>(f)
 }
 
-/// One velocity-Verlet step over beads `0..hi` (bit for bit `velocity_verlet::fused`).
+/// One velocity-Verlet step over beads `0..hi` (bit for bit [`super::velocity_verlet::step`]).
 ///
 /// # Safety
 /// The CPU must support AVX2.
@@ -37,7 +38,7 @@ pub(crate) unsafe fn velocity_verlet<const PRE: bool>(
     hi: usize,
 ) {
     let n = chain.len();
-    let (mut f_prev, f_right) = chain.vv_sweep_ends::<PRE>(h, cur, next, lo, hi);
+    let (mut f_prev, f_right) = super::vv_ends::<PRE>(chain, h, cur, next, lo, hi);
     let half_h = 0.5 * h;
     let drift = |i: usize| cur.x[i] + h * (cur.v[i] + half_h * cur.a[i]);
     let (x, v, a) = (cur.x.as_ptr(), cur.v.as_ptr(), cur.a.as_ptr());
@@ -106,7 +107,7 @@ pub(crate) unsafe fn velocity_verlet<const PRE: bool>(
     }
 }
 
-/// One in-place kick-drift stage over beads `0..hi` (bit for bit `Chain::kick_drift_stage`).
+/// One in-place kick-drift stage over beads `0..hi` (bit for bit [`super::kick_drift::stage`]).
 ///
 /// # Safety
 /// The CPU must support AVX2.
@@ -121,7 +122,7 @@ pub(crate) unsafe fn kick_drift_stage<const PRE: bool>(
     let n = chain.len();
     assert!(s.v.len() == n && s.a.len() == n);
     // Boundary forces from the displacements before this stage's drift.
-    let (mut f_prev, f_right) = chain.sweep_ends(&s.x, s.a.len(), hi);
+    let (mut f_prev, f_right) = super::ends(chain, &s.x, s.a.len(), hi);
     let (x, v, a) = (s.x.as_mut_ptr(), s.v.as_mut_ptr(), s.a.as_mut_ptr());
     let (k, d0, inv_m) = (
         chain.stiffness.as_ptr(),
