@@ -126,7 +126,7 @@ fn end_to_end(c: &mut Criterion) {
             granchain::run::run(&r.chain, s0, m.as_mut(), r.stop, &r.observe, None).unwrap()
         })
     });
-    // The time-to-solution task of the performance issue: gamma = 1, N = 256, arrival time of
+    // The bead-100 time-to-solution task: gamma = 1, N = 256, arrival time of
     // the leading peak at bead 100 to relative 1e-6 (reference 7.5823656528 ms, see
     // tests/bead100.rs), peaks and invariants observed. One iteration is one whole run.
     for (method, dt, rtol) in granchain::tasks::BEAD100_SETTINGS {
@@ -156,7 +156,7 @@ criterion_group! {
 
 fn main() {
     // Criterion draws its charts with plotters, which this crate builds with ab_glyph: the
-    // font must be registered or chart drawing panics (deps.md, "criterion").
+    // font must be registered or chart drawing panics.
     granchain::report::figure::register_font().expect("vendored font");
     benches();
     Criterion::default().configure_from_args().final_summary();

@@ -5,7 +5,8 @@
 //! multiversioning with `#[target_feature]`). The widest level the CPU supports is chosen at
 //! run time, so no build flag such as `target-cpu=native` is needed. Rust never contracts
 //! `a * b + c` into a fused multiply-add and `sqrt` is correctly rounded, so every level gives
-//! bit-identical results (tests/simd.rs checks it).
+//! bit-identical results (tests/simd.rs checks it). For the Hertz law the widest levels also
+//! have hand-written kernels ([`crate::kernels`]) with the same operations in the same order.
 //!
 //! `GRANCHAIN_SIMD=scalar|avx2|avx512` caps the level (for tests and benchmarks).
 
@@ -16,11 +17,14 @@ use std::sync::OnceLock;
 pub enum Level {
     /// Baseline code for the target (on x86-64: SSE2).
     Portable,
+    /// AVX2 (256-bit vectors).
     Avx2,
+    /// AVX-512F (512-bit vectors).
     Avx512,
 }
 
 impl Level {
+    /// The level's name in reports (`portable`, `avx2`, `avx512`).
     pub fn name(self) -> &'static str {
         match self {
             Level::Portable => "portable",

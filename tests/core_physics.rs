@@ -1,5 +1,6 @@
 //! Physics checks of the core (chain model, velocity Verlet, observers) against theory.
-//! References: physics.md sections 2, 3, 4.3, 7.
+//! References: docs/model.md (energy and momentum, the exact two-body collision, the solitary
+//! wave of the monodisperse chain, scale invariance).
 
 mod common;
 use common::*;
@@ -7,12 +8,12 @@ use granchain::config::Config;
 use granchain::run::RunOutput;
 use std::sync::OnceLock;
 
-/// `2I = 2 * integral_0^1 dx / sqrt(1 - x^{5/2})` (physics.md 3).
+/// `2I = 2 * integral_0^1 dx / sqrt(1 - x^{5/2})` (docs/model.md, two-body collision).
 const TWO_I: f64 = 2.943_275_184_324_705;
 
 /// Exact two-body Hertz collision: final velocities, max overlap, contact duration, checked for
 /// mass ratios s in {0.1, 0.5, 1, 2, 10}, striker 1 m/s, with velocity Verlet at dt = t_c/20000.
-/// VV's error is O((dt/t_c)^2) ~ 2.5e-9 relative, well inside the tolerances of the issue
+/// VV's error is O((dt/t_c)^2) ~ 2.5e-9 relative, well inside the tolerances asked
 /// (1e-6 velocities and max overlap, 1e-4 duration); the Hermite location of the release and of
 /// the maximum is O(dt^4).
 #[test]
@@ -125,9 +126,9 @@ fn momentum_conserved_on_paper_chain() {
 }
 
 /// A monodisperse chain carries a solitary wave of constant amplitude: peak velocity of beads
-/// 40..200 constant to 1e-4 relative (physics.md 4.3: within 1e-8 v1 of 0.6816315 v1 from bead 30
+/// 40..200 constant to 1e-4 relative (docs/model.md, solitary wave: within 1e-8 v1 of 0.6816315 v1 from bead 30
 /// on), and equal to that value; constant pulse speed 2R/dt_peak along the chain, equal to the
-/// exact discrete value 657.13 m/s (physics.md 4.4) to its quoted 5 digits.
+/// exact discrete value 657.13 m/s (docs/model.md) to its quoted 5 digits.
 #[test]
 fn monodisperse_solitary_wave_is_steady() {
     let out = gamma1();
@@ -155,7 +156,7 @@ fn monodisperse_solitary_wave_is_steady() {
     assert!(rel(mean, 657.13) < 2e-5, "speed {mean} m/s vs 657.13");
 }
 
-/// Scale invariance (physics.md 7): times scale as v^{-1/5}, so doubling the striker speed
+/// Scale invariance (docs/model.md): times scale as v^{-1/5}, so doubling the striker speed
 /// multiplies every arrival time by 2^{-1/5}. The integration error of VV at dt = 1e-8 s is
 /// ~(h omega)^2 ~ 1e-7 relative, below the 1e-6 asked.
 #[test]
@@ -180,7 +181,7 @@ fn doubling_striker_speed_scales_arrival_times() {
     }
 }
 
-/// Bit-exact scaling (physics.md 7): v1 = 32 m/s with dt halved is exactly the v1 = 1 m/s
+/// Bit-exact scaling (docs/model.md, scale invariance): v1 = 32 m/s with dt halved is exactly the v1 = 1 m/s
 /// trajectory scaled by powers of two (displacements x16, velocities x32) when delta^{3/2} is
 /// computed as delta * sqrt(delta): a check that the Hertz path never goes through powf.
 #[test]

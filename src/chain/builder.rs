@@ -240,7 +240,7 @@ mod tests {
             .build()
             .unwrap();
         let m = sphere_mass(7900.0, 0.025);
-        // physics.md 1.3: m_heavy = 0.5170538 kg.
+        // The paper's parameters (docs/model.md): m_heavy = 0.5170538 kg.
         assert!((m / 0.5170538 - 1.0).abs() < 1e-6);
         assert_eq!(c.mass, vec![m, 0.25 * m, m, 0.25 * m, m]);
         // Same radius and material everywhere: one stiffness for every contact.

@@ -3,8 +3,8 @@
 //!
 //! The chain model ([`crate::chain`]) says what the forces are; this module evaluates them
 //! fast. Each kernel is written once, generic over the law ([`crate::chain::law::Law`]) and
-//! the precompression, and [`ContactLaw::run`](crate::chain::ContactLaw) picks the copy for
-//! the chain's law and the SIMD level ([`crate::simd`]). For the Hertz law the widest levels
+//! the precompression, and the law registry ([`crate::chain::law`]) picks the copy for the
+//! chain's law and the SIMD level ([`crate::simd`]). For the Hertz law the widest levels
 //! use hand-written single-pass kernels ([`avx512`], [`avx2`]) that give the same bits.
 //!
 //! - [`forces`]: `Chain::accelerations` (`a = M^{-1} F(x)`), at a chosen level, and on a

@@ -39,3 +39,20 @@ impl Law for Hertz {
         1.5
     }
 }
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn is_a_consistent_law() {
+        super::super::check_law(super::Hertz);
+    }
+
+    /// `d^{3/2}` through `sqrt`, not `powf` (the power-of-two scaling of tests/core_physics.rs
+    /// rests on it).
+    #[test]
+    fn force_is_d_sqrt_d() {
+        use super::super::Law;
+        let d = 2.5e-5f64;
+        assert_eq!(super::Hertz.force(3.0, d), 3.0 * (d * d.sqrt()));
+    }
+}

@@ -2,12 +2,14 @@
 //!
 //! A law is one file in this folder: a type implementing [`Law`] with its force (for the
 //! kernels), its tangent stiffness (for the Jacobian) and its potential (for the energy).
-//! It is registered by one line in the [`contact_laws!`] list below, which generates the
-//! [`ContactLaw`] enum a [`Chain`](super::Chain) stores and [`ContactLaw::run`], the only
-//! match from the chain's law to a concrete type. Every kernel (the force kernels and fused
-//! steps of [`crate::kernels`], the energy, the Jacobian) is generic over [`Law`], so the
-//! compiler builds one copy per law with the law's arithmetic inlined into the loop: the Hertz
-//! path computes `d^{3/2}` as `d * sqrt(d)` (one correctly rounded `sqrt`, no `powf`).
+//! It is registered by one line in the `contact_laws!` list of this file, which generates the
+//! [`ContactLaw`] enum a [`Chain`](super::Chain) stores and `ContactLaw::run`, the only match
+//! from the chain's law to a concrete type and a SIMD level. Every kernel (the force kernels
+//! and fused steps of [`crate::kernels`], the potential energy) is generic over [`Law`], so
+//! the compiler builds one copy per law with the law's arithmetic inlined into the loop: the
+//! Hertz path computes `d^{3/2}` as `d * sqrt(d)` (one correctly rounded `sqrt`, no `powf`).
+//! Code outside the loops (the Jacobian, single contacts) calls the same methods through
+//! [`ContactLaw`].
 //!
 //! # Velocity-dependent (dissipative) laws
 //!
@@ -19,8 +21,9 @@
 //! `dF/dv` block of the Jacobian; kernels that have the velocities at hand (the fused
 //! velocity-Verlet and kick-drift steps, the Runge-Kutta stages) pass `d_rate`, and the
 //! potential stays that of the elastic part (the energy then decays instead of being
-//! conserved). The law's registry line would mark it dissipative so that [`ContactLaw::run`]
-//! only pairs it with kernels that take velocities.
+//! conserved). The force function itself then takes the velocities too (a sibling of
+//! `Chain::accelerations(x, a)` with `v`), and the law's registry line would mark it
+//! dissipative so that `ContactLaw::run` only pairs it with kernels that take velocities.
 
 mod hertz;
 mod power;
@@ -101,7 +104,7 @@ fn run_law<L: Law, K: Kernel>(law: L, level: Level, precompressed: bool, kernel:
 macro_rules! contact_laws {
     ($( $(#[$doc:meta])* $variant:ident $(($param:ident: $ty:ty))? => $make:expr, )*) => {
         /// The law a chain uses, resolved once; kernels are matched to it outside the hot
-        /// loops by [`ContactLaw::run`].
+        /// loops (by `ContactLaw::run`, crate-internal).
         #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
         pub enum ContactLaw {
             $( $(#[$doc])* $variant $(($ty))?, )*
@@ -171,5 +174,46 @@ impl ContactLaw {
         } else {
             ContactLaw::Power(n)
         }
+    }
+}
+
+/// The checks every law passes: `V(0) = F(0) = 0`, `V' = F` and `F' = tangent` (central
+/// differences), and NaN in, NaN out for the tangent. A law's file calls it from its tests.
+#[cfg(test)]
+pub(crate) fn check_law<L: Law>(law: L) {
+    let k = 1.6e10;
+    assert_eq!(law.force(k, 0.0), 0.0);
+    assert_eq!(law.potential(k, 0.0), 0.0);
+    assert!(law.tangent(k, f64::NAN).is_nan());
+    for d in [1e-6, 1e-5, 1e-4, 1e-3] {
+        let h = 1e-4 * d;
+        let dv = (law.potential(k, d + h) - law.potential(k, d - h)) / (2.0 * h);
+        let df = (law.force(k, d + h) - law.force(k, d - h)) / (2.0 * h);
+        let f = law.force(k, d);
+        let g = law.tangent(k, d);
+        assert!((dv / f - 1.0).abs() < 1e-6, "V' = {dv}, F = {f} at d = {d}");
+        assert!(
+            (df / g - 1.0).abs() < 1e-6,
+            "F' = {df}, tangent = {g} at d = {d}"
+        );
+    }
+    assert!(law.exponent() >= 1.0);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The enum gives each variant's law (the kernels' copies and the per-contact methods agree).
+    #[test]
+    fn contact_law_matches_its_type() {
+        let (k, d) = (1.6e10, 3e-5);
+        assert_eq!(ContactLaw::Hertz.force(k, d), Hertz.force(k, d));
+        assert_eq!(
+            ContactLaw::Power(1.7).tangent(k, d),
+            Power::new(1.7).tangent(k, d)
+        );
+        assert_eq!(ContactLaw::from_exponent(1.5), ContactLaw::Hertz);
+        assert_eq!(ContactLaw::from_exponent(2.0).exponent(), 2.0);
     }
 }

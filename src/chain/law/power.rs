@@ -46,3 +46,13 @@ impl Law for Power {
         self.n
     }
 }
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn is_a_consistent_law() {
+        for n in [1.0, 1.25, 1.5, 1.7, 2.0] {
+            super::super::check_law(super::Power::new(n));
+        }
+    }
+}
