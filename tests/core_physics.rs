@@ -126,9 +126,10 @@ fn momentum_conserved_on_paper_chain() {
 }
 
 /// A monodisperse chain carries a solitary wave of constant amplitude: peak velocity of beads
-/// 40..200 constant to 1e-4 relative (docs/model.md, solitary wave: within 1e-8 v1 of 0.6816315 v1 from bead 30
-/// on), and equal to that value; constant pulse speed 2R/dt_peak along the chain, equal to the
-/// exact discrete value 657.13 m/s (docs/model.md) to its quoted 5 digits.
+/// 40..200 constant to 1e-4 relative (docs/model.md, solitary wave: within 1e-8 v1 of
+/// 0.6816315 v1 from bead 30 on), and equal to that value; constant pulse speed 2R/dt_peak
+/// along the chain, equal to the exact discrete value 657.13 m/s (docs/model.md) to its quoted
+/// 5 digits.
 #[test]
 fn monodisperse_solitary_wave_is_steady() {
     let out = gamma1();
@@ -181,9 +182,10 @@ fn doubling_striker_speed_scales_arrival_times() {
     }
 }
 
-/// Bit-exact scaling (docs/model.md, scale invariance): v1 = 32 m/s with dt halved is exactly the v1 = 1 m/s
-/// trajectory scaled by powers of two (displacements x16, velocities x32) when delta^{3/2} is
-/// computed as delta * sqrt(delta): a check that the Hertz path never goes through powf.
+/// Bit-exact scaling (docs/model.md, scale invariance): v1 = 32 m/s with dt halved is exactly
+/// the v1 = 1 m/s trajectory scaled by powers of two (displacements x16, velocities x32) when
+/// delta^{3/2} is computed as delta * sqrt(delta): a check that the Hertz path never goes
+/// through powf.
 #[test]
 fn power_of_two_scaling_is_bit_exact() {
     let chain = granchain::chain::ChainBuilder::alternating(30, 0.5, R, RHO, STEEL)

@@ -2,9 +2,10 @@
 //!
 //! Forces couple only neighbours, so `J` is tridiagonal and symmetric up to the mass scaling.
 //! The contact's tangent stiffness `g = dF/dd` comes from its law
-//! ([`super::law::Law::tangent`]; `n k d^{n-1}` for a power law, zero for an open contact). Both the
-//! assembled matrix and the matrix-vector product are written without branches on the
-//! overlap, so that a NaN probe (diffsol's sparsity detection) reaches every coupled entry.
+//! ([`super::law::Law::tangent`]; `n k d^{n-1}` for a power law, zero for an open contact).
+//! Both the assembled matrix and the matrix-vector product are written without branches on
+//! the overlap, so that a NaN probe (diffsol's sparsity detection) reaches every coupled
+//! entry.
 
 use super::Chain;
 

@@ -35,7 +35,8 @@ pub fn wall_stiffness(mat: Material, r: f64) -> f64 {
 mod tests {
     use super::*;
 
-    /// The paper's parameters (docs/model.md): k_n = 1.580810e10 N m^{-3/2} for the paper's steel beads.
+    /// The paper's parameters (docs/model.md): k_n = 1.580810e10 N m^{-3/2} for its steel
+    /// beads.
     #[test]
     fn paper_stiffness() {
         let steel = Material {
@@ -44,7 +45,8 @@ mod tests {
         };
         let k = hertz_stiffness(steel, 0.025, steel, 0.025);
         assert!((k / 1.580810e10 - 1.0).abs() < 1e-6, "k = {k}");
-        // Same-material identity (docs/model.md, contact stiffness): k = E sqrt(2R) / (3 (1 - nu^2)).
+        // Same-material identity (docs/model.md, contact stiffness):
+        // k = E sqrt(2R) / (3 (1 - nu^2)).
         let alt = 193e9 * (0.05f64).sqrt() / (3.0 * 0.91);
         assert!((k / alt - 1.0).abs() < 1e-14);
     }

@@ -5,13 +5,13 @@
 //! fast. Each kernel is written once, generic over the law ([`crate::chain::law::Law`]) and
 //! the precompression, and the law registry ([`crate::chain::law`]) picks the copy for the
 //! chain's law and the SIMD level ([`crate::simd`]). For the Hertz law the widest levels
-//! use hand-written single-pass kernels ([`avx512`], [`avx2`]) that give the same bits.
+//! use hand-written single-pass kernels (`avx512`, `avx2`) that give the same bits.
 //!
 //! - [`forces`]: `Chain::accelerations` (`a = M^{-1} F(x)`), at a chosen level, and on a
 //!   prefix of the chain (the active region of the explicit methods).
 //! - [`velocity_verlet`]: one velocity-Verlet step (drift, forces, kick) in one blocked pass.
 //! - [`kick_drift`]: one in-place kick-drift stage of a splitting method in one blocked pass.
-//! - [`avx512`], [`avx2`]: the hand-written Hertz kernels of the three families above.
+//! - `avx512`, `avx2` (crate-internal): the hand-written Hertz kernels of the families above.
 //!
 //! Contract of every kernel: no allocation, flat slices, overlaps clamped with `max(d, 0)`
 //! (branch-free), no fused multiply-add, and the same IEEE operations in the same order at
