@@ -46,6 +46,7 @@ pub mod config;
 pub mod error;
 pub mod integrators;
 pub mod jobs;
+pub mod kernels;
 pub mod measure;
 pub mod numerics;
 pub mod observe;
