@@ -25,7 +25,10 @@
 //! 3. The recommended setting solves `G exp(a) x^p = tol / S`, with the safety factor
 //!    `S = max(2, exp(largest fit residual))` (errors of this non-smooth problem scatter about
 //!    the power law), and is never coarser than the coarsest pilot setting that succeeded.
-//!    The predicted error is `G exp(a) x^p`.
+//!    The predicted error is `G exp(a) x^p`. Where the pilot errors are not monotone in the
+//!    setting, the data overrule the fit: the setting is never at or coarser than a pilot
+//!    setting whose measured error (times G) misses `tol / S`; it is then the next finer pilot
+//!    setting, predicted at no less than its measured error.
 //! 4. Cost: fixed-step methods need `ceil(T / dt)` steps times the pilot's evaluations per
 //!    step; adaptive ones the K2-pilot evaluations at the finest pilot setting times `T / T2`
 //!    times `(x_pilot / x)^q`, with `q` the fitted slope of ln(evaluations) against ln(1/rtol).
@@ -292,9 +295,43 @@ fn predict(
         .iter()
         .find(|q| q.error_k2.is_finite())
         .map_or(x[0], |q| q.setting);
-    let xs = (((tol / (safety * g)).ln() - a) / p).exp().min(coarsest);
+    let mut xs = (((tol / (safety * g)).ln() - a) / p).exp().min(coarsest);
+    let mut predicted = g * (a + p * xs.ln()).exp();
+    // The fit smooths over the scatter of this non-smooth problem's errors, which for some
+    // methods is not monotone in the setting (an error that cancels at one dt and not at the
+    // next). The data overrule the fit: never recommend a setting at or coarser than a pilot
+    // setting whose own measured error, grown by G, already misses tol / S; take the next finer
+    // pilot setting instead, predicted at no less than what was measured there.
+    let misses = |q: &&&PilotPoint| g * q.error_k2 > tol / safety;
+    if let Some(finest_miss) = usable
+        .iter()
+        .filter(misses)
+        .map(|q| q.setting)
+        .reduce(f64::min)
+    {
+        if xs >= finest_miss {
+            match usable
+                .iter()
+                .filter(|q| q.setting < finest_miss)
+                .max_by(|u, v| u.setting.total_cmp(&v.setting))
+            {
+                Some(q) => {
+                    xs = q.setting;
+                    predicted = (g * (a + p * xs.ln()).exp()).max(g * q.error_k2);
+                }
+                None => {
+                    pr.problem = format!(
+                        "no pilot setting meets tol / S = {:.1e} (finest measured {finest_miss:.3e})",
+                        tol / safety
+                    );
+                    pr.pilots = pts;
+                    return pr;
+                }
+            }
+        }
+    }
     pr.setting = xs;
-    pr.predicted_error = g * (a + p * xs.ln()).exp();
+    pr.predicted_error = predicted;
     let last = fitpts[fitpts.len() - 1];
     let t_ratio = full.end_time / pilots[1].problem.end_time;
     pr.predicted_force_evaluations = if m.info.adaptive {
