@@ -20,15 +20,8 @@ pub use crate::observe::Observe;
 /// Set by a Ctrl-C handler; the driver stops at the next check with [`RunError::Interrupted`].
 pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
-/// When a run stops.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Stop {
-    /// Stop at this time, s. With `peak_passed_bead` it is the limit by which the peak must
-    /// have arrived.
-    pub end_time: Option<f64>,
-    /// Stop as soon as the leading peak has passed this bead (0-based).
-    pub peak_passed_bead: Option<usize>,
-}
+/// When a run stops; built by the config, which the driver sits above.
+pub use crate::config::Stop;
 
 /// Why a run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -100,19 +93,7 @@ impl RunOutput {
     }
 }
 
-/// A generous time limit for the leading peak to reach bead `k`: ten times the time a
-/// monodisperse wave of the chain's heaviest bead and softest contact would take, hopping one
-/// bead every 1.19 (m/k)^{2/5} v^{-1/5} (docs/model.md, the Nesterenko wave).
-pub fn peak_time_limit(chain: &Chain, k: usize, speed: f64) -> f64 {
-    let m = chain.mass.iter().cloned().fold(0.0, f64::max);
-    let kn = chain
-        .stiffness
-        .iter()
-        .cloned()
-        .fold(f64::INFINITY, f64::min);
-    let t0 = (m / kn).powf(0.4) * speed.abs().max(1e-300).powf(-0.2);
-    10.0 * 1.19 * t0 * (k as f64 + 2.0)
-}
+pub use crate::theory::peak_time_limit;
 
 /// Run a checked config: build its method, start from its initial state (beads at rest at
 /// their positions, with the config's velocities) and [`run`] it with the observers it asks

@@ -16,23 +16,12 @@ use std::path::{Path, PathBuf};
 /// Files outside `src/cli/` still allowed to use the command line or clap, while the branches
 /// that remove those uses are merged. **The lead empties this list at merge**; a file listed
 /// here that no longer needs it makes the test fail, so the list cannot go stale.
-const KNOWN_CLI_USERS: &[&str] = &[
-    // `#[derive(clap::ValueEnum)]` on the study's observables; the command line now has its
-    // own value enum (src/cli/study.rs), so the derive only needs deleting.
-    "src/study/observables.rs",
-];
+const KNOWN_CLI_USERS: &[&str] = &[];
 
 /// Module edges allowed despite closing a cycle, while the branches that remove them are
 /// merged. **The lead empties this list at merge** (a listed edge that no longer exists fails
 /// the test).
-const KNOWN_EDGES: &[(&str, &str)] = &[
-    // `run::simulate` takes a `config::Resolved` while config builds `run::{Observe, Stop}`:
-    // one of the two moves with the config and driver restructuring.
-    ("run", "config"),
-    // `State::at_rest_with_velocities` takes a `chain::Chain` while the chain's force kernels
-    // and sweeps take a `state::State`: one of the two moves with the chain/kernels work.
-    ("state", "chain"),
-];
+const KNOWN_EDGES: &[(&str, &str)] = &[];
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

@@ -10,7 +10,7 @@ use crate::chain::{Chain, ChainBuilder, Material};
 use crate::error::{ConfigErrors, InvalidValue};
 use crate::integrators::{self, MethodEntry, Settings};
 use crate::observe::invariants::Limits;
-use crate::run::{Observe, Stop};
+use crate::observe::Observe;
 
 /// A config that has been checked: everything a run needs.
 pub struct Resolved {
@@ -153,7 +153,7 @@ impl Config {
             (Some(t), _) if t.is_finite() && t > 0.0 => t,
             (None, Some(k)) if (1..=c.len()).contains(&k) => {
                 let speed = velocities.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-                crate::run::peak_time_limit(c, k - 1, speed)
+                crate::theory::peak_time_limit(c, k - 1, speed)
             }
             _ => return,
         };
@@ -354,4 +354,14 @@ impl Config {
             }
         }
     }
+}
+
+/// When a run stops (the driver, [`crate::run`], reads it).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Stop {
+    /// Stop at this time, s. With `peak_passed_bead` it is the limit by which the peak must
+    /// have arrived.
+    pub end_time: Option<f64>,
+    /// Stop as soon as the leading peak has passed this bead (0-based).
+    pub peak_passed_bead: Option<usize>,
 }

@@ -35,7 +35,7 @@ pub fn observed(out: &RunOutput, beads: &[usize]) -> Observed {
 }
 
 /// What `advise` is asked to meet and what a study reports.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Observable {
     Arrival,

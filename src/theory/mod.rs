@@ -42,3 +42,17 @@ mod tests {
         assert!((natural_length(m, k, 32.0) / natural_length(m, k, 1.0) - 16.0).abs() < 1e-13);
     }
 }
+
+/// A generous time limit for the leading peak to reach bead `k`: ten times the time a
+/// monodisperse wave of the chain's heaviest bead and softest contact would take, hopping one
+/// bead every 1.19 (m/k)^{2/5} v^{-1/5} (docs/model.md, the Nesterenko wave).
+pub fn peak_time_limit(chain: &crate::chain::Chain, k: usize, speed: f64) -> f64 {
+    let m = chain.mass.iter().cloned().fold(0.0, f64::max);
+    let kn = chain
+        .stiffness
+        .iter()
+        .cloned()
+        .fold(f64::INFINITY, f64::min);
+    let t0 = (m / kn).powf(0.4) * speed.abs().max(1e-300).powf(-0.2);
+    10.0 * 1.19 * t0 * (k as f64 + 2.0)
+}
