@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Start a single-node SLURM cluster bound to 127.0.0.1 for the integration test tests/slurm.rs.
-# Follows ../shared/reference/slurm.md: Debian's slurm-wlm 22.05 + munge, no systemd, no
+# Debian's slurm-wlm 22.05 + munge, no systemd, no
 # cgroups (proctrack/linuxproc, task/none), accounting off, batch_sched_delay=0.
 # Needs root. Everything lives in $GRANCHAIN_SLURM_DIR (default /tmp/granchain-slurm); the
 # clients find the cluster through SLURM_CONF=$GRANCHAIN_SLURM_DIR/slurm.conf.
@@ -35,7 +35,7 @@ if ! command -v slurmctld >/dev/null || ! command -v slurmd >/dev/null \
     [ -n "$ok" ] || { echo "slurm-up: could not install slurm + munge" >&2; exit 1; }
 fi
 
-# A leftover daemon on 6817/6818 would answer our clients (slurm.md pitfall 10).
+# A leftover daemon on 6817/6818 would answer our clients.
 if ss -ltn 2>/dev/null | grep -qE '127\.0\.0\.1:681[78]|\*:681[78]|0\.0\.0\.0:681[78]'; then
     echo "slurm-up: ports 6817/6818 are already in use (another slurmctld/slurmd?)" >&2
     ss -ltnp | grep -E ':681[78]' >&2 || true

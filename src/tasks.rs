@@ -3,7 +3,7 @@
 
 use crate::config::Config;
 
-/// The bead-100 task of the performance issue: gamma = 1, N = 256, striker 1 m/s; the arrival
+/// The bead-100 time-to-solution task: gamma = 1, N = 256, striker 1 m/s; the arrival
 /// time (first peak) of the leading pulse at bead 100 to relative 1e-6.
 pub const BEAD100_BEAD: usize = 100;
 

@@ -92,7 +92,7 @@ fn arrival_time_agrees_bead_50() {
     check(60, 50, true);
 }
 
-/// The full check of the issue: N = 400, gamma = 0.5, bead 200. Slow: the two fine runs
+/// The full check: N = 400, gamma = 0.5, bead 200. Slow: the two fine runs
 /// (VV and symplectic Euler at 1e-9 s, 1.5e7 steps each) take ~25 s each on one unloaded
 /// core; measured total see the report. Run with `cargo test --release --test agreement --
 /// --ignored`.

@@ -343,7 +343,7 @@ fn solver_errors_are_mapped() {
 /// order, is 5e-11 relative).
 ///
 /// Measured relative errors of BDF: 8.3e-6 (rtol 1e-8), 1.24e-7 (1e-10), 1.35e-8 (1e-11),
-/// 1.4e-9 (1e-12): proportional to rtol below 1e-10. So rtol 1e-10 does NOT reach the issue's
+/// 1.4e-9 (1e-12): proportional to rtol below 1e-10. So rtol 1e-10 does NOT reach the required
 /// 1e-7 on this chain (the weighted RMS norm over 800 states holds the few beads of the pulse
 /// loosely, docs/numerics.md, tolerances); rtol 1e-11 does. Asserted: rtol 1e-10 within 2e-7, rtol
 /// 1e-11 within 1e-7, and the error falling at least 5-fold from 1e-10 to 1e-11.

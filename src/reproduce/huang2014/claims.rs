@@ -246,7 +246,7 @@ fn speed_claims(a: &Analysis, out: &mut Claims) {
     out.add(
         "4c",
         "5",
-        "(the issue's reading) the slow-down at L->H contacts grows as gamma falls; the paper itself only says that the speed difference grows",
+        "(granchain's reading) the slow-down at L->H contacts grows as gamma falls; the paper itself only says that the speed difference grows",
         format!("mean L->H speed over pairs {}..{}, gamma decreasing; agrees if it decreases strictly", near.0, near.1),
         format!("L->H (m/s) {}", list(&lh)),
         lh.windows(2).all(|w| w[1] < w[0]),
