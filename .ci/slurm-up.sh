@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Start a single-node SLURM cluster bound to 127.0.0.1 for the integration test tests/slurm.rs.
+# Start a single-node SLURM cluster bound to 127.0.0.1 for the integration test tests/workflow_slurm.rs.
 # Debian's slurm-wlm 22.05 + munge, no systemd, no
 # cgroups (proctrack/linuxproc, task/none), accounting off, batch_sched_delay=0.
 # Needs root. Everything lives in $GRANCHAIN_SLURM_DIR (default /tmp/granchain-slurm); the

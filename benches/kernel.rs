@@ -128,7 +128,7 @@ fn end_to_end(c: &mut Criterion) {
     });
     // The bead-100 time-to-solution task: gamma = 1, N = 256, arrival time of
     // the leading peak at bead 100 to relative 1e-6 (reference 7.5823656528 ms, see
-    // tests/bead100.rs), peaks and invariants observed. One iteration is one whole run.
+    // tests/methods_bead100.rs), peaks and invariants observed. One iteration is one whole run.
     for (method, dt, rtol) in granchain::tasks::BEAD100_SETTINGS {
         let cfg = granchain::tasks::bead100_config(method, dt, rtol);
         let r = cfg.resolve().unwrap();

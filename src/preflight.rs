@@ -9,7 +9,7 @@ use thiserror::Error;
 /// stiffness, rest overlap: 5 f64), two states (x, v, a: 6 f64), the peak observer and the
 /// peak table written at the end, and the integrator's scratch (the diffsol methods hold
 /// more, see [`check_memory`]). The test `million_beads_memory_is_linear` in
-/// tests/robustness.rs measures the peak resident memory per bead against this bound.
+/// tests/cli_robustness.rs measures the peak resident memory per bead against this bound.
 pub const BYTES_PER_BEAD: f64 = 400.0;
 
 /// A run refused before it started.

@@ -5,7 +5,7 @@
 //! multiversioning with `#[target_feature]`). The widest level the CPU supports is chosen at
 //! run time, so no build flag such as `target-cpu=native` is needed. Rust never contracts
 //! `a * b + c` into a fused multiply-add and `sqrt` is correctly rounded, so every level gives
-//! bit-identical results (tests/simd.rs checks it). For the Hertz law the widest levels also
+//! bit-identical results (tests/bitwise_simd.rs checks it). For the Hertz law the widest levels also
 //! have hand-written kernels ([`crate::kernels`]) with the same operations in the same order.
 //!
 //! `GRANCHAIN_SIMD=scalar|avx2|avx512` caps the level (for tests and benchmarks).

@@ -2,7 +2,7 @@
 //! and the mapping of library errors to exit codes (0 success, 1 a run failed, 2 bad input,
 //! 130 Ctrl-C). Nothing outside `src/cli/` (and `src/main.rs`) uses this module or clap: the
 //! library underneath takes plain option structs and returns typed errors
-//! (tests/layering.rs checks this).
+//! (tests/cli_layering.rs checks this).
 
 pub mod advise;
 pub mod failure;

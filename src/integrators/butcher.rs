@@ -19,7 +19,7 @@
 //! Active region ([`super::active`]): when beads `active..N` of `cur` are exactly zero, stage
 //! `i`'s force can set in motion at most bead `active + i - 1`, so every array of the step is
 //! zero from bead `active + s` on; the engines sweep beads `0..min(active + s, N)` only, with
-//! the same operations per bead (bitwise the full sweep; tests/simd.rs).
+//! the same operations per bead (bitwise the full sweep; tests/bitwise_simd.rs).
 
 use super::active::ActiveRegion;
 use super::{FixedScheme, FixedStep, MethodInfo};

@@ -14,7 +14,7 @@
 //! is time reversible and of even order; symplectic as every splitting. Order 4 was checked
 //! on the coefficients before they were typed: on a non-linear two-degree-of-freedom
 //! potential in 40-digit arithmetic, the global error falls by 2^4.000 per halving of h
-//! (h = T/20 .. T/160), and `tests/order.rs` measures 4 on the chain. Drift first and last:
+//! (h = T/20 .. T/160), and `tests/methods_order_smooth.rs` measures 4 on the chain. Drift first and last:
 //! five force evaluations move the trajectory and a sixth, `a(x')`, leaves `next.a` valid
 //! for the observers (counted: 6 per step, derived from the table).
 

@@ -26,14 +26,14 @@
 //!
 //! `D = 0.3 delta_max / v` (the striker's two-body collision time scale,
 //! [`super::scales::CollisionScales`]), about 0.25 T0, a window width that gives
-//! order 4 (tests/rk4_contact_order.rs). `h` is `settings.dt`.
+//! order 4 (tests/methods_rk4_contact_order.rs). `h` is `settings.dt`.
 //!
 //! Cost and counts: 4 force evaluations per RK4 step or s-step (stage 1 reuses the previous
 //! end acceleration, as `rk4`); every step that is rolled back counts in `rejected_steps` and
 //! its evaluations in `force_evaluations`; `steps` counts the steps handed to the driver. The
 //! windows are global in time (every bead takes the graded steps), so on long chains with
 //! frequent events (scattered tails) it costs several times plain RK4: intended for small
-//! chains and as the proof that the order can be recovered (tests/rk4_contact_order.rs).
+//! chains and as the proof that the order can be recovered (tests/methods_rk4_contact_order.rs).
 //! The queue is allocated in `start` for the expected look-ahead and grows only if a burst of
 //! events needs more states than that.
 

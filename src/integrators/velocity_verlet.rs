@@ -11,7 +11,7 @@
 //! (the block stays in L1), compiled for the widest SIMD level, and restricted to the *active
 //! region*: beads ahead of the pulse whose displacement, velocity and acceleration are exactly
 //! zero stay exactly zero (their forces are unchanged) and are skipped. The result is bitwise
-//! that of the plain formula above (tests/simd.rs checks both).
+//! that of the plain formula above (tests/bitwise_simd.rs checks both).
 
 use super::active::ActiveRegion;
 use super::splitting::Splitting;
@@ -39,7 +39,7 @@ pub const ENTRY: MethodEntry = MethodEntry {
 
 /// Velocity Verlet as a splitting table, `K(1/2) D(1) K(1/2)`: the fused step performs exactly
 /// these floating-point operations in this order, so the generic engine with this table is
-/// bitwise equal to it (tests/registry.rs).
+/// bitwise equal to it (tests/methods_registry.rs).
 pub fn table() -> Splitting {
     Splitting::verlet_composition(&[1.0])
 }

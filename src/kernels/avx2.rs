@@ -1,7 +1,7 @@
 //! The velocity-Verlet and kick-drift kernels of [`super::avx512`] at AVX2 width (four beads
 //! per chunk), for
 //! CPUs without AVX-512 and for those on which 256-bit code runs faster. Same operations, same
-//! bits (tests/simd.rs).
+//! bits (tests/bitwise_simd.rs).
 
 #![cfg(target_arch = "x86_64")]
 

@@ -14,7 +14,7 @@
 //!
 //! Bit-identity: the same IEEE operations in the same order as the portable code (no fused
 //! multiply-add, correctly rounded `vsqrtpd`), and `vmaxpd(d, 0)` returns `0` for NaN `d` as
-//! `f64::max` does; tests/simd.rs compares every bit against the portable path.
+//! `f64::max` does; tests/bitwise_simd.rs compares every bit against the portable path.
 
 #![cfg(target_arch = "x86_64")]
 

@@ -15,7 +15,7 @@
 //!
 //! Contract of every kernel: no allocation, flat slices, overlaps clamped with `max(d, 0)`
 //! (branch-free), no fused multiply-add, and the same IEEE operations in the same order at
-//! every level, so every level gives the same bits (tests/simd.rs).
+//! every level, so every level gives the same bits (tests/bitwise_simd.rs).
 
 #[cfg(target_arch = "x86_64")]
 pub(crate) mod avx2;

@@ -18,7 +18,7 @@
 //!
 //! 1. *In the setting*: a least-squares fit `ln e2 = a + p ln x` over the (at most four)
 //!    finest usable K2-pilot points, `x` = dt or rtol; `p` is the measured order on this chain
-//!    (about 2 for second-order methods, capped near 2.5 for higher ones: tests/order_nonsmooth.rs).
+//!    (about 2 for second-order methods, capped near 2.5 for higher ones: tests/methods_order_nonsmooth.rs).
 //! 2. *In distance*: the growth of the error from K1 to K2 at the same setting,
 //!    `beta = mean ln(e2 / e1) / ln(K2 / K1)`, gives the factor `G = (K / K2)^beta` to the full
 //!    run, never taken below 1.

@@ -4,7 +4,7 @@
 //!   beads, `max_j |t_j - t_j,ref| / t_j,ref`;
 //! - `peak`: largest relative error of the first-peak velocity, `max_j |v_j - v_j,ref| / v_j,ref`;
 //! - `state`: final state at the common end time, `max|x - x_ref| / max|x_ref| +
-//!   max|v - v_ref| / v1` (v1 the largest initial speed), as in `tests/order.rs`;
+//!   max|v - v_ref| / v1` (v1 the largest initial speed), as in `tests/methods_order_smooth.rs`;
 //! - `energy`: the run's largest relative energy error `max |E(t) - E0| / E0`. Energy is
 //!   conserved exactly, so this needs no reference and is never flagged.
 //!

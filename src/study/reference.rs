@@ -15,7 +15,7 @@
 //! converges monotonically by at least a factor 2 per refinement (order >= 1 in dt). The
 //! second term keeps a lucky near-cancellation of two levels from passing for convergence: the
 //! difference may not drop faster than order 2 (a factor 4 per halving), although the
-//! non-smooth Hertz force caps every method near order 2.5 (tests/order_nonsmooth.rs), so a
+//! non-smooth Hertz force caps every method near order 2.5 (tests/methods_order_nonsmooth.rs), so a
 //! genuine drop is about 5.7. Refinement stops when `u_k <= tol` in the primary observable (arrival by default;
 //! all three without one), after at least three levels, or when the next level would exceed the evaluation budget or the
 //! level limit; the reference is then reported as *not converged* with the `u` it achieved.

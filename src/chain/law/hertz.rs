@@ -47,7 +47,7 @@ mod tests {
         super::super::check_law(super::Hertz);
     }
 
-    /// `d^{3/2}` through `sqrt`, not `powf` (the power-of-two scaling of tests/core_physics.rs
+    /// `d^{3/2}` through `sqrt`, not `powf` (the power-of-two scaling of tests/physics_core.rs
     /// rests on it).
     #[test]
     fn force_is_d_sqrt_d() {

@@ -1,7 +1,7 @@
 //! The per-bead sweeps of the engine, in blocks of `LANES` beads held in registers and
 //! compiled for the widest SIMD level: stage positions, the error norm's sum of squares, the
 //! dense-output point and the sub-step estimate. Each performs the same operations per bead,
-//! in the same order, as the plain one-pass-per-stage loops (bitwise; tests/simd.rs).
+//! in the same order, as the plain one-pass-per-stage loops (bitwise; tests/bitwise_simd.rs).
 
 // The per-bead loops index several arrays of one length at once; plain indices keep them
 // readable and vectorise as well as zips.

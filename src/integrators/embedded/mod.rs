@@ -18,7 +18,7 @@
 //! native RKN pairs (Dormand, El-Mikkawy & Prince) come with their own `abar`. The engine only
 //! stores the stage accelerations `F_k` (no stage velocities).
 //!
-//! # Work per attempt (the count `tests/adaptive_methods.rs` checks exactly)
+//! # Work per attempt (the count `tests/methods_adaptive.rs` checks exactly)
 //!
 //! Every pair here has `c_1 = 0` (stage 1 is `a(x)`, the previous step's end acceleration:
 //! free) and a last stage at `x'` itself (FSAL: `c_s = 1`, `abar_s = ` position weights), whose

@@ -209,7 +209,7 @@ const BIG: &str = "[chain]\nbeads = 20000\n[integrator]\ndt = 2e-7\n[stop]\nend_
 
 /// Kill (SIGKILL) the run at spread-out moments, most of them inside the writing phase; every
 /// file under a final name must be byte-identical to the same file of a complete run (runs are
-/// deterministic, tests/cli.rs), so a partial file cannot pass.
+/// deterministic, tests/cli_contract.rs), so a partial file cannot pass.
 #[test]
 fn killed_run_leaves_no_partial_file() {
     let tmp = tempfile::tempdir().unwrap();

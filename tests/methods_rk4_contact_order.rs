@@ -4,7 +4,7 @@
 //!     run (T = 4 T0 > t_c = 2.44 T0), against the exact solution (docs/model.md, two-body collision): after the
 //!     release both beads move freely from the common position `v t_c / (1 + s)`;
 //! (b) the paper chain (gamma 0.5), N = 12, T = 0.9 ms = 14 T0 (the problem of
-//!     tests/order_nonsmooth.rs), against a tight dop853 run checked against rkn64.
+//!     tests/methods_order_nonsmooth.rs), against a tight dop853 run checked against rkn64.
 //! Error: `max|dx| / max|x_ref| + max|dv| / v1` at T (tests/common `state_error`). Order:
 //! least-squares slope of log(err) against log(h) over many step sizes (docs/numerics.md, rk4-contact:
 //! 31 sizes from 0.1 to 0.00316 T0; here 21 over the same 1.5 decades, to stay fast).

@@ -14,7 +14,7 @@
 //! Problem: the paper's chain (alternating, gamma = 0.5, steel, 1 m/s striker), N = 12, free
 //! ends, to T = 0.9 ms (14 T0: the pulse crosses the chain; the test counts the contact events of
 //! the reference run, 17 closings and 13 releases, and requires every contact to close and
-//! several to reopen). Error as in `tests/order.rs` (x relative to max|x_ref|, v relative to 1 m/s)
+//! several to reopen). Error as in `tests/methods_order_smooth.rs` (x relative to max|x_ref|, v relative to 1 m/s)
 //! against RK4 at dt = 5e-9 s, checked against Yoshida 6 at the same dt (they differ by
 //! 3.1e-12; asserted < 2e-11, 100x below the smallest error in any fit, 2.3e-9).
 //!

@@ -181,7 +181,7 @@ fn nothing_outside_the_cli_uses_it() {
     );
     assert!(
         listed_but_clean.is_empty(),
-        "no longer use the command line: remove from KNOWN_CLI_USERS in tests/layering.rs: {}",
+        "no longer use the command line: remove from KNOWN_CLI_USERS in tests/cli_layering.rs: {}",
         listed_but_clean.join(", ")
     );
 }
@@ -284,7 +284,7 @@ fn top_level_modules_have_no_cycle() {
     }
     assert!(
         stale.is_empty(),
-        "no longer exist: remove from KNOWN_EDGES in tests/layering.rs: {}",
+        "no longer exist: remove from KNOWN_EDGES in tests/cli_layering.rs: {}",
         stale.join(", ")
     );
 }

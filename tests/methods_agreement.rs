@@ -94,7 +94,7 @@ fn arrival_time_agrees_bead_50() {
 
 /// The full check: N = 400, gamma = 0.5, bead 200. Slow: the two fine runs
 /// (VV and symplectic Euler at 1e-9 s, 1.5e7 steps each) take ~25 s each on one unloaded
-/// core; measured total see the report. Run with `cargo test --release --test agreement --
+/// core; measured total see the report. Run with `cargo test --release --test methods_agreement --
 /// --ignored`.
 #[test]
 #[ignore]

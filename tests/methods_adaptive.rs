@@ -152,7 +152,7 @@ fn counts_add_up() {
 }
 
 /// Two-body collision (docs/model.md, two-body collision), s in {0.1, 1, 10}: v2'/v to 1e-6, t_c to 1e-4,
-/// delta_max to 1e-6 (the criteria of tests/two_body_all.rs) at rtol 1e-9 (rk4-contact at
+/// delta_max to 1e-6 (the criteria of tests/physics_two_body.rs) at rtol 1e-9 (rk4-contact at
 /// h = 2e-7 s, the step plain rk4 needs there with margin).
 #[test]
 fn two_body_new_methods() {
@@ -201,7 +201,7 @@ fn two_body_new_methods() {
     assert!(failures.is_empty(), "{failures:#?}");
 }
 
-/// Arrival of the leading peak at bead 50 of the N = 60 paper chain (tests/agreement.rs, fast
+/// Arrival of the leading peak at bead 50 of the N = 60 paper chain (tests/methods_agreement.rs, fast
 /// variant), against velocity Verlet at dt = 1e-9 s (error ~5e-11 relative): within 1e-7 at
 /// rtol 1e-9 (rk4-contact: h = 1e-7 s, rk4's "finest tested" step there).
 #[test]

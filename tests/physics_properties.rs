@@ -184,7 +184,7 @@ proptest! {
     ///
     /// Ratio: err(h) = A h^2 + B h^{n+1} phi, where the second term is the error of the steps
     /// that contain a contact onset or release (the force's (t - t0)^n term, see
-    /// tests/order_nonsmooth.rs) and phi in [-1, 1] depends on where the event falls in its
+    /// tests/methods_order_nonsmooth.rs) and phi in [-1, 1] depends on where the event falls in its
     /// step. For n = 1 both terms are h^2 and the ratio err(h)/err(h/2) is not a constant
     /// (measured 2.9 .. 5.1 at n = 1). For n >= 1.5 the event term is down by (omega h)^{1/2}
     /// or more (0.22 at omega h = 0.05): with B/A <= 1 the ratio is 4 (1 + r phi1) / (1 +
@@ -217,7 +217,7 @@ proptest! {
 
     /// The higher-order symplectic methods (Forest-Ruth, PEFRL, Yoshida 6 and 8) do not show
     /// their nominal dt^4..dt^8 here: each contact onset or release integrates the
-    /// (t - t0)^n term of the force with an O(h^{n+1}) error (tests/order_nonsmooth.rs), so
+    /// (t - t0)^n term of the force with an O(h^{n+1}) error (tests/methods_order_nonsmooth.rs), so
     /// with n in [1, 2] their energy error falls only as h^{n+1} >= h^2, and the ratio
     /// between h and h/2 scatters (measured 0.6 .. 53 over random chains, as the events fall
     /// at different places in their steps). What holds for every symplectic method is the
