@@ -21,6 +21,7 @@ pub fn num(x: f64) -> String {
 }
 
 impl InvalidValue {
+    /// An invalid value of `key`, with the text of what is allowed.
     pub fn new(key: impl Into<String>, value: impl ToString, allowed: impl Into<String>) -> Self {
         InvalidValue {
             key: key.into(),
@@ -49,10 +50,15 @@ pub enum RunError {
         "non-finite {quantity} at bead {bead} at t = {time:.6e} s (step {step}); \
          the method is unstable at this step size: try a smaller dt (or tighter rtol) or another method"
     )]
+    /// A displacement, velocity or acceleration became NaN or infinite.
     NonFinite {
+        /// Which quantity became non-finite.
         quantity: &'static str,
+        /// The bead, counted from 1.
         bead: usize,
+        /// Simulated time, s.
         time: f64,
+        /// Step number.
         step: u64,
     },
     #[error(
@@ -60,11 +66,17 @@ pub enum RunError {
          (step {step}), beyond the {limit} allowed for Hertz contact (small strain); \
          try a smaller dt (or tighter rtol) or another method"
     )]
+    /// A contact overlap grew beyond the small-strain limit of Hertz contact.
     Overlap {
+        /// Which contact (two beads, or a bead and a wall).
         contact: String,
+        /// Overlap relative to the bead radius, dimensionless.
         relative: f64,
+        /// Largest relative overlap allowed, dimensionless.
         limit: f64,
+        /// Simulated time, s.
         time: f64,
+        /// Step number.
         step: u64,
     },
     #[error(
@@ -72,26 +84,45 @@ pub enum RunError {
          {limit:.1e}; try a smaller dt (or tighter rtol) or another method, or raise \
          observe.energy_error_limit"
     )]
+    /// The relative energy error exceeded its limit.
     EnergyDrift {
+        /// Relative energy error, dimensionless.
         error: f64,
+        /// Largest relative energy error allowed, dimensionless.
         limit: f64,
+        /// Simulated time, s.
         time: f64,
+        /// Step number.
         step: u64,
     },
     #[error(
         "the leading peak had not passed bead {bead} by t = {time:.6e} s; set stop.end_time, \
          or choose a bead the pulse reaches"
     )]
-    PeakNeverArrived { bead: usize, time: f64 },
+    /// The leading velocity peak never passed the stop bead before the end of the run.
+    PeakNeverArrived {
+        /// The stop bead, counted from 1.
+        bead: usize,
+        /// Simulated time at which the run ended, s.
+        time: f64,
+    },
     #[error(
         "integrator {method} failed at t = {time:.6e} s: {message}; try another rtol or atol, \
          or another method (e.g. velocity-verlet with a small dt)"
     )]
+    /// The integrator itself reported a failure.
     Solver {
+        /// Name of the method.
         method: String,
+        /// Simulated time, s.
         time: f64,
+        /// The solver's message.
         message: String,
     },
     #[error("interrupted at t = {time:.6e} s")]
-    Interrupted { time: f64 },
+    /// The run was interrupted (Ctrl-C) before it finished.
+    Interrupted {
+        /// Simulated time reached, s.
+        time: f64,
+    },
 }

@@ -40,6 +40,8 @@
 //! checked against. The model, the definitions of the measured quantities and the numerics
 //! of each method are described in `docs/`.
 
+#![warn(missing_docs)]
+
 pub mod chain;
 pub mod cli;
 pub mod config;

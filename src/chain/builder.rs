@@ -9,19 +9,28 @@ use std::f64::consts::PI;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Segment {
+    /// Light beads (density `gamma * density`).
     Light,
+    /// Heavy beads (density `density`).
     Heavy,
 }
 
 /// Per-bead description of a chain, turned into a [`Chain`] by [`ChainBuilder::build`].
 #[derive(Debug, Clone)]
 pub struct ChainBuilder {
+    /// Mass of each bead, kg.
     pub mass: Vec<f64>,
+    /// Radius of each bead, m.
     pub radius: Vec<f64>,
+    /// Material of each bead.
     pub material: Vec<Material>,
+    /// Contact-law exponent `n` of `F = k delta^n` (1.5 for Hertz), dimensionless.
     pub exponent: f64,
+    /// Static precompression force `F0` on every contact, N (0: none).
     pub precompression: f64,
+    /// Whether a rigid wall touches bead 1 from the left.
     pub left_wall: bool,
+    /// Whether a rigid wall touches bead N from the right.
     pub right_wall: bool,
 }
 
@@ -98,14 +107,17 @@ impl ChainBuilder {
         Self::explicit(mass, radius, vec![material; n])
     }
 
+    /// Set the contact-law exponent `n` (1.5 for Hertz).
     pub fn exponent(mut self, n: f64) -> Self {
         self.exponent = n;
         self
     }
+    /// Set the static precompression force `f0`, N.
     pub fn precompression(mut self, f0: f64) -> Self {
         self.precompression = f0;
         self
     }
+    /// Put rigid walls at the left and/or right end.
     pub fn walls(mut self, left: bool, right: bool) -> Self {
         self.left_wall = left;
         self.right_wall = right;

@@ -18,6 +18,8 @@ pub struct AdviseArgs {
     /// Tolerance: relative error in the observable.
     #[arg(long)]
     pub tol: f64,
+    // The observable whose relative error must meet `--tol`.
+    #[allow(missing_docs)]
     #[arg(long, value_enum, default_value = "arrival")]
     pub observable: ObservableArg,
     /// Print the recommendation as one JSON object.

@@ -8,6 +8,8 @@ use std::path::PathBuf;
 /// `granchain report ...`.
 #[derive(Args)]
 pub struct ReportArgs {
+    // The report to draw.
+    #[allow(missing_docs)]
     #[command(subcommand)]
     pub what: ReportWhat,
 }

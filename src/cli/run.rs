@@ -58,6 +58,8 @@ pub struct RunArgs {
     /// Override any config key, e.g. --set chain.gamma=0.6 (repeatable; VALUE is TOML).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
+    // The method and its step-size or tolerance options.
+    #[allow(missing_docs)]
     #[command(flatten)]
     pub method: MethodArgs,
     /// Replace the results in an existing output directory.

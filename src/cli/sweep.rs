@@ -10,6 +10,8 @@ use std::path::PathBuf;
 /// `granchain sweep ...`.
 #[derive(Args)]
 pub struct SweepArgs {
+    // The sweep subcommand to run.
+    #[allow(missing_docs)]
     #[command(subcommand)]
     pub command: SweepCommand,
 }

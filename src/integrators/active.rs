@@ -13,6 +13,7 @@
 
 use crate::state::State;
 
+/// Which beads are exactly zero (ahead of or behind the pulse), and which parts of the driver's two state buffers are known to be zero.
 #[derive(Debug, Clone, Default)]
 pub struct ActiveRegion {
     /// Beads `active..N` are exactly zero in the current state.
@@ -40,6 +41,7 @@ pub fn quiet_len(s: &State) -> usize {
 }
 
 impl ActiveRegion {
+    /// The region of the initial state: active and quiet lengths from a scan, no buffer known clean.
     pub fn start(state: &State) -> Self {
         let active = active_len(state);
         ActiveRegion {

@@ -30,7 +30,9 @@ use crate::state::State;
 /// triangular).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ButcherTableau {
+    /// Coefficients `a_ij`, row `i` with `i` entries.
     pub a: Vec<Vec<f64>>,
+    /// Weights `b_i`.
     pub b: Vec<f64>,
     /// Nodes, computed as the row sums of `a` (the usual simplifying condition).
     pub c: Vec<f64>,
@@ -47,6 +49,7 @@ impl ButcherTableau {
         ButcherTableau { a, b, c }
     }
 
+    /// Number of stages `s`.
     pub fn stages(&self) -> usize {
         self.b.len()
     }
@@ -56,7 +59,9 @@ impl ButcherTableau {
 /// entries.
 #[derive(Debug, Clone, PartialEq)]
 pub struct NystromTableau {
+    /// Nodes `c_i`, `c_1 = 0`.
     pub c: Vec<f64>,
+    /// Position coefficients `abar_ij`, row `i` with `i` entries.
     pub abar: Vec<Vec<f64>>,
     /// Velocity weights.
     pub b: Vec<f64>,
@@ -66,6 +71,7 @@ pub struct NystromTableau {
 }
 
 impl NystromTableau {
+    /// From the nodes, `abar` and the velocity weights `b`; `bbar_i = b_i (1 - c_i)`.
     pub fn new(c: Vec<f64>, abar: Vec<Vec<f64>>, b: Vec<f64>) -> Self {
         assert!(
             c.len() == b.len()
@@ -78,6 +84,7 @@ impl NystromTableau {
         NystromTableau { c, abar, b, bbar }
     }
 
+    /// Number of stages `s`.
     pub fn stages(&self) -> usize {
         self.b.len()
     }

@@ -4,12 +4,16 @@
 /// Step counter of a fixed-step method.
 #[derive(Debug, Clone, Copy)]
 pub struct StepClock {
+    /// Start time, s.
     pub t0: f64,
+    /// Step size, s.
     pub dt: f64,
+    /// Number of steps taken.
     pub n: u64,
 }
 
 impl StepClock {
+    /// A clock at `t0` with step `dt`, no steps taken.
     pub fn new(t0: f64, dt: f64) -> Self {
         StepClock { t0, dt, n: 0 }
     }

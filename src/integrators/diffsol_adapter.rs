@@ -89,9 +89,13 @@ use std::sync::Arc;
 /// Which diffsol solver.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Solver {
+    /// Variable-order BDF (implicit).
     Bdf,
+    /// TR-BDF2 (implicit, ESDIRK).
     TrBdf2,
+    /// ESDIRK 3(4) (implicit).
     Esdirk34,
+    /// Tsitouras 4(5) (explicit).
     Tsit45,
 }
 
@@ -129,6 +133,7 @@ const fn entry(solver: Solver, info: MethodInfo) -> MethodEntry {
     }
 }
 
+/// Registry entry of diffsol's BDF.
 pub const BDF: MethodEntry = entry(
     Solver::Bdf,
     info(
@@ -140,6 +145,7 @@ pub const BDF: MethodEntry = entry(
     ),
 );
 
+/// Registry entry of diffsol's TR-BDF2.
 pub const TR_BDF2: MethodEntry = entry(
     Solver::TrBdf2,
     info(
@@ -151,6 +157,7 @@ pub const TR_BDF2: MethodEntry = entry(
     ),
 );
 
+/// Registry entry of diffsol's ESDIRK 3(4).
 pub const ESDIRK34: MethodEntry = entry(
     Solver::Esdirk34,
     info(
@@ -162,6 +169,7 @@ pub const ESDIRK34: MethodEntry = entry(
     ),
 );
 
+/// Registry entry of diffsol's Tsitouras 4(5).
 pub const TSIT45: MethodEntry = entry(
     Solver::Tsit45,
     info(
@@ -176,13 +184,21 @@ pub const TSIT45: MethodEntry = entry(
 /// Cumulative statistics of one solver run.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct SolverStats {
+    /// Steps taken.
     pub steps: u64,
+    /// Steps rejected by the error test.
     pub error_test_failures: u64,
+    /// Failures of the nonlinear (Newton) solver.
     pub newton_failures: u64,
+    /// Newton iterations.
     pub newton_iterations: u64,
+    /// Setups (factorisations) of the linear solver.
     pub linear_solver_setups: u64,
+    /// Evaluations of the right-hand side.
     pub rhs_calls: u64,
+    /// Jacobian-vector products.
     pub jac_muls: u64,
+    /// Evaluations of the Jacobian matrix.
     pub jacobian_evaluations: u64,
 }
 
@@ -352,6 +368,7 @@ pub struct DiffsolIntegrator {
 }
 
 impl DiffsolIntegrator {
+    /// A `solver` integrator with the tolerances of `settings` and the solver's default number of observer sub-steps.
     pub fn new(solver: Solver, settings: &Settings) -> Self {
         Self::with_substeps(solver, settings, default_substeps(solver))
     }

@@ -29,6 +29,7 @@ const fn info(name: &'static str, summary: &'static str) -> MethodInfo {
     }
 }
 
+/// Registry entry of dop853.
 pub const ENTRY: MethodEntry = MethodEntry {
     info: info(
         "dop853",
@@ -38,6 +39,7 @@ pub const ENTRY: MethodEntry = MethodEntry {
     scheme: Scheme::EmbeddedPair(pair),
 };
 
+/// Registry entry of dop853 landing on contact releases.
 pub const RELEASE: MethodEntry = MethodEntry {
     info: info(
         "dop853-release",
@@ -120,6 +122,7 @@ pub fn e3() -> Vec<f64> {
     e
 }
 
+/// Dormand-Prince 8(5,3) in Nyström form, with its second (3rd-order) error estimate.
 pub fn pair() -> NystromPair {
     let (a, b) = (a(), b());
     let bhat5: Vec<f64> = b.iter().zip(e5()).map(|(b, e)| b - e).collect();

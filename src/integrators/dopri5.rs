@@ -26,6 +26,7 @@ const fn info(name: &'static str, summary: &'static str) -> MethodInfo {
     }
 }
 
+/// Registry entry of dopri5.
 pub const ENTRY: MethodEntry = MethodEntry {
     info: info(
         "dopri5",
@@ -35,6 +36,7 @@ pub const ENTRY: MethodEntry = MethodEntry {
     scheme: Scheme::EmbeddedPair(pair),
 };
 
+/// Registry entry of dopri5 landing on contact releases.
 pub const RELEASE: MethodEntry = MethodEntry {
     info: info(
         "dopri5-release",
@@ -100,6 +102,7 @@ pub fn bhat() -> Vec<f64> {
     ]
 }
 
+/// Dormand-Prince 5(4) in Nyström form.
 pub fn pair() -> NystromPair {
     NystromPair::from_rk(&a(), &b(), &bhat(), 5, 4)
 }

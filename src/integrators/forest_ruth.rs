@@ -11,6 +11,7 @@
 use super::splitting::{Splitting, SplittingMethod};
 use super::{MethodEntry, MethodInfo, Scheme, Settings, StepControl};
 
+/// Registry entry of Forest-Ruth.
 pub const ENTRY: MethodEntry = MethodEntry {
     info: MethodInfo {
         name: "forest-ruth",
@@ -27,6 +28,7 @@ pub const ENTRY: MethodEntry = MethodEntry {
     scheme: Scheme::Splitting(table),
 };
 
+/// Triple jump of velocity Verlet with weights `theta, 1 - 2 theta, theta`, `theta = 1 / (2 - 2^(1/3))`.
 pub fn table() -> Splitting {
     let theta = 1.0 / (2.0 - 2f64.cbrt());
     Splitting::verlet_composition(&[theta, 1.0 - 2.0 * theta, theta])

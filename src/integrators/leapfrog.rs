@@ -10,6 +10,7 @@
 use super::splitting::{Splitting, SplittingMethod};
 use super::{MethodEntry, MethodInfo, Scheme, Settings, StepControl};
 
+/// Registry entry of leapfrog (position Verlet).
 pub const ENTRY: MethodEntry = MethodEntry {
     info: MethodInfo {
         name: "leapfrog",

@@ -21,6 +21,7 @@
 use super::splitting::{Splitting, SplittingMethod};
 use super::{MethodEntry, MethodInfo, Scheme, Settings, StepControl};
 
+/// Registry entry of McLachlan SB3A.
 pub const ENTRY: MethodEntry = MethodEntry {
     info: MethodInfo {
         name: "mclachlan-sb3a",

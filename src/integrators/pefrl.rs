@@ -14,6 +14,7 @@
 use super::splitting::{Splitting, SplittingMethod};
 use super::{MethodEntry, MethodInfo, Scheme, Settings, StepControl};
 
+/// Registry entry of PEFRL (position form).
 pub const ENTRY: MethodEntry = MethodEntry {
     info: MethodInfo {
         name: "pefrl",
@@ -36,6 +37,7 @@ const LAMBDA: f64 = -0.2123418310626054;
 #[allow(clippy::excessive_precision)] // the paper's 16 digits, kept as printed
 const CHI: f64 = -0.06626458266981849;
 
+/// The position (drift-first) form of PEFRL with the coefficients `XI`, `LAMBDA`, `CHI`.
 pub fn table() -> Splitting {
     let mid = 1.0 - 2.0 * (CHI + XI);
     let end_kick = (1.0 - 2.0 * LAMBDA) / 2.0;

@@ -15,6 +15,7 @@
 use super::splitting::{Splitting, SplittingMethod};
 use super::{MethodEntry, MethodInfo, Scheme, Settings, StepControl};
 
+/// Registry entry of PEFRL (velocity form).
 pub const ENTRY: MethodEntry = MethodEntry {
     info: MethodInfo {
         name: "pefrl-velocity",
@@ -39,6 +40,7 @@ const LAMBDA: f64 = -0.02094333910398989;
 #[allow(clippy::excessive_precision)]
 const CHI: f64 = 1.235692651138917;
 
+/// The velocity (kick-first) form of PEFRL with the coefficients `XI`, `LAMBDA`, `CHI`.
 pub fn table() -> Splitting {
     let mid = 1.0 - 2.0 * (CHI + XI);
     let end_drift = (1.0 - 2.0 * LAMBDA) / 2.0;

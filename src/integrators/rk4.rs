@@ -10,6 +10,7 @@
 use super::butcher::{ButcherTableau, RkMethod};
 use super::{MethodEntry, MethodInfo, Scheme, Settings, StepControl};
 
+/// Registry entry of classical RK4.
 pub const ENTRY: MethodEntry = MethodEntry {
     info: MethodInfo {
         name: "rk4",

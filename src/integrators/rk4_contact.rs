@@ -45,6 +45,7 @@ use crate::numerics::hermite;
 use crate::state::State;
 use std::collections::VecDeque;
 
+/// Registry entry of rk4-contact.
 pub const ENTRY: MethodEntry = MethodEntry {
     info: MethodInfo {
         name: "rk4-contact",
@@ -92,6 +93,7 @@ pub struct Rk4Contact {
     accv: Vec<f64>,
     /// Statistics.
     pub events: u64,
+    /// Times the frontier was rolled back to relocate a contact event.
     pub rollbacks: u64,
 }
 

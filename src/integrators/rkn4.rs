@@ -17,6 +17,7 @@
 use super::butcher::{NystromTableau, RknMethod};
 use super::{MethodEntry, MethodInfo, Scheme, Settings, StepControl};
 
+/// Registry entry of the 3-stage RKN4.
 pub const ENTRY: MethodEntry = MethodEntry {
     info: MethodInfo {
         name: "rkn4",

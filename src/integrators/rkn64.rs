@@ -11,6 +11,7 @@
 use super::embedded::{Embedded, NystromPair, Options};
 use super::{MethodEntry, MethodInfo, Scheme, Settings, StepControl};
 
+/// Registry entry of RKN6(4).
 pub const ENTRY: MethodEntry = MethodEntry {
     info: MethodInfo {
         name: "rkn64",
@@ -97,6 +98,7 @@ pub fn bv_hat() -> Vec<f64> {
     ]
 }
 
+/// The RKN6(4)6FM pair of Dormand, El-Mikkawy & Prince.
 pub fn pair() -> NystromPair {
     let (bx, bv) = (bx(), bv());
     NystromPair {

@@ -21,6 +21,7 @@ use crate::kernels::{velocity_verlet as kernel, BLOCK};
 use crate::simd::Level;
 use crate::state::State;
 
+/// Registry entry of velocity Verlet.
 pub const ENTRY: MethodEntry = MethodEntry {
     info: MethodInfo {
         name: "velocity-verlet",

@@ -9,6 +9,7 @@
 use super::splitting::{Splitting, SplittingMethod};
 use super::{MethodEntry, MethodInfo, Scheme, Settings, StepControl};
 
+/// Registry entry of Yoshida's 6th-order composition.
 pub const ENTRY: MethodEntry = MethodEntry {
     info: MethodInfo {
         name: "yoshida6",
@@ -32,6 +33,7 @@ const W: [f64; 3] = [
     0.784513610477560e0,
 ];
 
+/// Symmetric composition of velocity Verlet with the weights `W`.
 pub fn table() -> Splitting {
     Splitting::symmetric_verlet_composition(&W)
 }

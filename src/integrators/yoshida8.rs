@@ -9,6 +9,7 @@
 use super::splitting::{Splitting, SplittingMethod};
 use super::{MethodEntry, MethodInfo, Scheme, Settings, StepControl};
 
+/// Registry entry of Yoshida's 8th-order composition.
 pub const ENTRY: MethodEntry = MethodEntry {
     info: MethodInfo {
         name: "yoshida8",
@@ -36,6 +37,7 @@ const W: [f64; 7] = [
     0.104242620869991e1,
 ];
 
+/// Symmetric composition of velocity Verlet with the weights `W`.
 pub fn table() -> Splitting {
     Splitting::symmetric_verlet_composition(&W)
 }

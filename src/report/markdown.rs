@@ -8,6 +8,7 @@ pub struct Markdown {
 }
 
 impl Markdown {
+    /// An empty document.
     pub fn new() -> Self {
         Self::default()
     }
@@ -84,6 +85,7 @@ impl Markdown {
         &self.text
     }
 
+    /// The document's text.
     pub fn into_string(self) -> String {
         self.text
     }

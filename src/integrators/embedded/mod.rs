@@ -192,6 +192,7 @@ pub struct Embedded {
 }
 
 impl Embedded {
+    /// An engine for `pair` with the step-size settings `s` and the engine options `opts`.
     pub fn new(info: &'static MethodInfo, pair: NystromPair, s: &Settings, opts: Options) -> Self {
         Embedded {
             info,
@@ -221,10 +222,12 @@ impl Embedded {
         }
     }
 
+    /// The embedded pair this engine runs.
     pub fn pair(&self) -> &NystromPair {
         &self.pair
     }
 
+    /// Step statistics so far.
     pub fn stats(&self) -> EngineStats {
         self.stats
     }

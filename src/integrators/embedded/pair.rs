@@ -21,9 +21,11 @@ pub struct NystromPair {
     pub e3: Option<(Vec<f64>, Vec<f64>)>,
     /// Order of the propagated solution and of the embedded one.
     pub order: u32,
+    /// Order of the embedded (error-estimating) solution.
     pub embedded_order: u32,
     /// Step factor clamps.
     pub fac_min: f64,
+    /// Largest step-size factor per step.
     pub fac_max: f64,
 }
 
@@ -64,6 +66,7 @@ impl NystromPair {
         }
     }
 
+    /// Number of stages `s`.
     pub fn stages(&self) -> usize {
         self.c.len()
     }
