@@ -43,10 +43,15 @@ pub const GREY: RGBColor = RGBColor(120, 120, 120);
 /// Marker shapes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Marker {
+    /// A circle.
     Circle,
+    /// A square.
     Square,
+    /// A triangle pointing up.
     TriangleUp,
+    /// A triangle pointing down.
     TriangleDown,
+    /// A diamond.
     Diamond,
 }
 
@@ -54,18 +59,30 @@ pub enum Marker {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Style {
     /// A polyline of `width` pixels, solid or dashed.
-    Line { width: u32, dashed: bool },
+    Line {
+        /// Line width, pixels.
+        width: u32,
+        /// Dashed or solid.
+        dashed: bool,
+    },
     /// Markers only; `size` is the half-width in pixels.
     Markers {
+        /// Marker shape.
         marker: Marker,
+        /// Filled or outlined.
         filled: bool,
+        /// Half-width, pixels.
         size: i32,
     },
     /// A thin polyline through markers.
     LineMarkers {
+        /// Line width, pixels.
         width: u32,
+        /// Marker shape.
         marker: Marker,
+        /// Filled or outlined markers.
         filled: bool,
+        /// Marker half-width, pixels.
         size: i32,
     },
 }
@@ -75,12 +92,16 @@ pub enum Style {
 pub struct Series {
     /// Legend entry; `None` keeps it out of the legend.
     pub label: Option<String>,
+    /// Colour of line and markers.
     pub color: RGBColor,
+    /// How the series is drawn.
     pub style: Style,
+    /// Data points `(x, y)` in axis units.
     pub points: Vec<(f64, f64)>,
 }
 
 impl Series {
+    /// A series with a legend entry.
     pub fn new(
         label: impl Into<String>,
         color: RGBColor,
@@ -99,11 +120,14 @@ impl Series {
 /// An axis: label with the unit, and the range (`None`: from the data, padded by 4 %).
 #[derive(Debug, Clone)]
 pub struct Axis {
+    /// Axis label, with the unit.
     pub label: String,
+    /// Axis range `(min, max)` in axis units; `None`: from the data.
     pub range: Option<(f64, f64)>,
 }
 
 impl Axis {
+    /// An axis with `label` and `range`.
     pub fn new(label: impl Into<String>, range: Option<(f64, f64)>) -> Self {
         Axis {
             label: label.into(),
@@ -115,28 +139,41 @@ impl Axis {
 /// Where the legend goes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum LegendAt {
+    /// Upper right corner.
     UpperRight,
+    /// Upper left corner.
     UpperLeft,
+    /// Lower right corner.
     LowerRight,
+    /// Lower left corner.
     LowerLeft,
+    /// Middle of the right edge.
     MiddleRight,
 }
 
 /// One chart.
 #[derive(Debug, Clone)]
 pub struct Panel {
+    /// Title above the chart.
     pub title: String,
+    /// Horizontal axis.
     pub x: Axis,
+    /// Vertical axis.
     pub y: Axis,
+    /// The data series, drawn in order.
     pub series: Vec<Series>,
+    /// Where the legend goes.
     pub legend: LegendAt,
 }
 
 /// A figure: panels stacked in a grid of `columns`, written as `<stem>.svg` and `<stem>.png`.
 #[derive(Debug, Clone)]
 pub struct Figure {
+    /// File name without extension; the figure is written as `<stem>.svg` and `<stem>.png`.
     pub stem: String,
+    /// The panels, row by row.
     pub panels: Vec<Panel>,
+    /// Number of panel columns.
     pub columns: usize,
     /// Size of one panel, pixels.
     pub panel_size: (u32, u32),

@@ -12,6 +12,7 @@ use std::path::{Path, PathBuf};
 
 /// The collected table.
 pub struct Collected {
+    /// Column names: `task`, the axis keys, `ok`, then the observables.
     pub columns: Vec<String>,
     /// CSV cells as text, one row per task.
     pub text: Vec<Vec<String>>,

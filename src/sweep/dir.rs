@@ -13,29 +13,36 @@ use std::path::{Path, PathBuf};
 /// One task's result file.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct TaskResult {
+    /// Index of the task in the plan, from 0.
     pub task: usize,
     /// Config hash; must match the manifest's.
     pub hash: String,
     /// False when the run failed (blow-up, energy drift, ...): a result, not a missing task.
     pub ok: bool,
+    /// The run's error message when `ok` is false.
     pub error: Option<String>,
+    /// Names of the observable columns, in the order of `values`.
     pub columns: Vec<String>,
     /// Observable values, each written with Rust's shortest round-trip formatting, so the
     /// collected numbers are the computed ones bit for bit.
     pub values: Vec<String>,
+    /// Wall-clock time of the run, s (kept here, not collected).
     pub wall_seconds: f64,
     /// Process that ran it (`pid@host`, plus the SLURM job when there is one).
     pub worker: String,
 }
 
+/// Path of the sweep manifest, `<dir>/sweep.json`.
 pub fn manifest_path(dir: &Path) -> PathBuf {
     dir.join("sweep.json")
 }
 
+/// Path of the result file of task `task`, `<dir>/tasks/NNNNN.json`.
 pub fn task_path(dir: &Path, task: usize) -> PathBuf {
     dir.join("tasks").join(format!("{task:05}.json"))
 }
 
+/// Read the sweep manifest of `dir`.
 pub fn read_manifest(dir: &Path) -> Result<Manifest, SweepError> {
     let p = manifest_path(dir);
     let text = std::fs::read_to_string(&p).map_err(|e| SweepError::NotASweep {

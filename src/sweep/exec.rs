@@ -15,14 +15,19 @@ use std::time::Instant;
 /// What a `run_tasks` call did.
 #[derive(Debug, Default)]
 pub struct Outcome {
+    /// Tasks selected to run.
     pub selected: usize,
+    /// Selected tasks skipped because their result was already there.
     pub skipped: usize,
+    /// Tasks run.
     pub ran: usize,
     /// Tasks whose run failed (recorded with `ok = false`).
     pub run_failed: Vec<usize>,
     /// Tasks not written: interrupted, or the result could not be written.
     pub not_written: Vec<(usize, String)>,
+    /// Whether the call was interrupted (Ctrl-C).
     pub interrupted: bool,
+    /// Wall-clock time of the whole call, s.
     pub wall_seconds: f64,
     /// Sum of the task runs' wall times (the CPU time of the sweep, near enough).
     pub task_seconds: f64,

@@ -13,9 +13,11 @@ use serde::{Deserialize, Serialize};
 /// One task: its index, axis values and resolved config.
 #[derive(Debug, Clone)]
 pub struct Task {
+    /// Index of the task, from 0.
     pub index: usize,
     /// `(axis key, value)` in axis order.
     pub values: Vec<(String, toml::Value)>,
+    /// The run config of this task: the base with the overrides and axis values applied.
     pub config: Config,
     /// Content hash of the resolved config (`hash::hex` of its TOML).
     pub hash: String,
@@ -24,7 +26,9 @@ pub struct Task {
 /// The checked task list of a spec.
 #[derive(Debug, Clone)]
 pub struct Plan {
+    /// The spec the plan was made from.
     pub spec: Spec,
+    /// The tasks, in index order.
     pub tasks: Vec<Task>,
     /// Result columns after the axis columns (`task`, axes, `ok`, observables).
     pub observable_columns: Vec<String>,
@@ -33,17 +37,24 @@ pub struct Plan {
 /// What `sweep.json` records of a plan (the collect step needs nothing else).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Manifest {
+    /// Version of granchain that wrote the manifest.
     pub granchain_version: String,
+    /// Path of the spec file.
     pub spec: String,
+    /// Axis keys, in axis order.
     pub axes: Vec<String>,
     /// All collected columns, in order.
     pub columns: Vec<String>,
+    /// The tasks, in index order.
     pub tasks: Vec<ManifestTask>,
 }
 
+/// One task as `sweep.json` records it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ManifestTask {
+    /// Index of the task, from 0.
     pub task: usize,
+    /// Content hash of the task's resolved config.
     pub hash: String,
     /// Axis values as TOML text, in axis order.
     pub values: Vec<String>,
@@ -171,6 +182,7 @@ impl Plan {
         c
     }
 
+    /// What `sweep.json` records of this plan.
     pub fn manifest(&self) -> Manifest {
         Manifest {
             granchain_version: env!("CARGO_PKG_VERSION").into(),

@@ -17,13 +17,21 @@ use std::time::{Duration, Instant};
 /// Options of `sweep submit --slurm`.
 #[derive(Debug, Clone, Default)]
 pub struct Options {
+    /// SLURM partition (`sbatch --partition`).
     pub partition: Option<String>,
+    /// Time limit per array index (`sbatch --time`).
     pub time: Option<String>,
+    /// At most this many array indices running at once.
     pub array_max: Option<usize>,
+    /// Tasks run by each array index.
     pub tasks_per_job: usize,
+    /// Follow the job until it ends, then list failed tasks and collect.
     pub wait: bool,
+    /// With `wait`: give up following after this long, s (the job keeps running).
     pub wait_timeout: Option<f64>,
+    /// Resubmit the tasks of earlier submissions that have no result.
     pub retry_failed: bool,
+    /// Write the job script but do not submit it.
     pub script_only: bool,
 }
 
@@ -90,8 +98,11 @@ pub enum SubmitError {
 /// One `sbatch` of the sweep, recorded in `slurm/submissions.json`.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Submission {
+    /// Submission number, from 1.
     pub number: usize,
+    /// SLURM job id, once submitted (`None` for a script only).
     pub job_id: Option<String>,
+    /// Path of the job script.
     pub script: PathBuf,
     /// Tasks run by each array index.
     pub chunks: Vec<Vec<usize>>,
@@ -101,6 +112,7 @@ fn submissions_path(dir: &Path) -> PathBuf {
     dir.join("slurm").join("submissions.json")
 }
 
+/// The submissions recorded in `dir` (none when the file is missing or unreadable).
 pub fn read_submissions(dir: &Path) -> Vec<Submission> {
     std::fs::read_to_string(submissions_path(dir))
         .ok()

@@ -36,11 +36,15 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SpecFile {
+    /// `[base]`: the run config every task starts from.
     pub base: Base,
+    /// `[sweep]`: how axes combine, where results go.
     #[serde(default)]
     pub sweep: SweepSection,
+    /// The `[[axis]]` tables, in order.
     #[serde(default)]
     pub axis: Vec<AxisSpec>,
+    /// `[observables]`: what each task reports.
     #[serde(default)]
     pub observables: Observables,
 }
@@ -64,10 +68,13 @@ pub struct Base {
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SweepSection {
+    /// How the axes combine into tasks.
     #[serde(default)]
     pub combine: Combine,
+    /// Output directory (default `out/sweeps/<spec file stem>`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub out: Option<PathBuf>,
+    /// Run even above the stability limit (as `run --force`).
     #[serde(default)]
     pub force: bool,
 }
@@ -87,17 +94,24 @@ pub enum Combine {
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AxisSpec {
+    /// The config key the axis varies.
     pub key: String,
+    /// Explicit values (any TOML values), instead of a range.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub values: Option<Vec<toml::Value>>,
+    /// First value of a range.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub start: Option<toml::Value>,
+    /// Last value of a range (inclusive).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub stop: Option<toml::Value>,
+    /// Step of a linear range.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub step: Option<toml::Value>,
+    /// Number of values of a range, end points included.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub num: Option<i64>,
+    /// Spacing of a `num` range: `"linear"` (default) or `"log"`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub scale: Option<String>,
 }
@@ -106,11 +120,17 @@ pub struct AxisSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Observables {
+    /// Beads (1-based) whose arrival (first-peak) time is reported, s.
     pub peak_times: Vec<usize>,
+    /// Beads (1-based) whose first-peak velocity is reported, m/s.
     pub peak_velocities: Vec<usize>,
+    /// Beads (1-based) whose largest peak velocity over the run is reported, m/s.
     pub max_velocities: Vec<usize>,
+    /// Bead pairs `[j1, j2]` (1-based) whose attenuation, largest peak velocity at `j2` over that at `j1`, is reported.
     pub attenuation: Vec<[usize; 2]>,
+    /// Report the largest relative energy and momentum errors.
     pub energy_error: bool,
+    /// Report the run statistics: steps, rejected steps, force evaluations, end time.
     pub stats: bool,
 }
 
@@ -130,7 +150,9 @@ impl Default for Observables {
 /// An axis with its values expanded.
 #[derive(Debug, Clone)]
 pub struct Axis {
+    /// The config key.
     pub key: String,
+    /// The values, in order.
     pub values: Vec<toml::Value>,
 }
 
@@ -139,9 +161,11 @@ pub struct Axis {
 pub struct Spec {
     /// Where the spec came from (for messages).
     pub path: String,
+    /// The spec file as parsed.
     pub file: SpecFile,
     /// The base config as TOML text.
     pub base_text: String,
+    /// The expanded axes, in order.
     pub axes: Vec<Axis>,
 }
 
