@@ -20,14 +20,17 @@ pub struct CaseFile {
     /// Part of the quick subset (`granchain validate --quick`).
     #[serde(default)]
     pub quick: bool,
+    /// `[methods]`: which registered methods the case applies to.
     #[serde(default)]
     pub methods: MethodFilter,
+    /// `[settings]`: step size or tolerances of the methods.
     #[serde(default)]
     pub settings: CaseSettings,
     /// A granchain run config (sections chain, initial, integrator, stop, observe); keys not
     /// given take the defaults of `granchain run` (the paper chain).
     #[serde(default)]
     pub config: toml::Table,
+    /// The `[[check]]`s, in order.
     #[serde(rename = "check")]
     pub checks: Vec<CheckSpec>,
 }
@@ -73,6 +76,7 @@ impl Default for MethodFilter {
 }
 
 impl MethodFilter {
+    /// Whether method `m` passes the filter.
     pub fn accepts(&self, m: &MethodInfo) -> bool {
         self.include.iter().any(|g| glob_match(g, m.name))
             && !self.exclude.iter().any(|g| glob_match(g, m.name))
@@ -111,6 +115,7 @@ pub struct CheckSpec {
     pub contact: Option<usize>,
     /// First and last bead (1-based, inclusive) of range observables.
     pub from_bead: Option<usize>,
+    /// Last bead (1-based, inclusive) of range observables.
     pub to_bead: Option<usize>,
     /// Striker speeds of a power-law sweep, m/s.
     pub striker_velocities: Option<Vec<f64>>,
@@ -120,7 +125,9 @@ pub struct CheckSpec {
     pub refinements: Option<u32>,
     /// Errors used by the order fit: [smallest, largest] (relative).
     pub error_window: Option<[f64; 2]>,
+    /// Where the reference value comes from.
     pub reference: ReferenceSpec,
+    /// How far the measured value may be from the reference.
     pub tolerance: Tolerance,
     /// Why this tolerance (printed in the reports).
     pub why: String,
@@ -145,15 +152,20 @@ pub struct ReferenceSpec {
 #[derive(Debug, Clone, Copy, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Tolerance {
+    /// Largest relative error `|measured - reference| / |reference|`, dimensionless.
     pub relative: Option<f64>,
+    /// Largest absolute error `|measured - reference|`, in the observable's unit.
     pub absolute: Option<f64>,
 }
 
+/// What a check asserts: that the measurement agrees with the reference, or that it does not.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Expect {
+    /// The measurement is within the tolerance of the reference.
     #[default]
     Agree,
+    /// The measurement is outside the tolerance (the reference, e.g. a theory, fails here).
     Disagree,
 }
 
@@ -162,42 +174,94 @@ pub enum Expect {
 #[serde(tag = "kind", rename_all = "kebab-case")]
 pub enum Observable {
     /// Final velocity of `bead` over the initial velocity of bead 1.
-    FinalVelocityRatio { bead: usize },
+    FinalVelocityRatio {
+        /// The bead whose final velocity is taken, 1-based.
+        bead: usize,
+    },
     /// First release minus first closing of `contact`, s.
-    ContactDuration { contact: usize },
+    ContactDuration {
+        /// Contact, 1-based (between beads `contact` and `contact + 1`).
+        contact: usize,
+    },
     /// Largest overlap of `contact` over the run, m.
-    MaxOverlap { contact: usize },
+    MaxOverlap {
+        /// Contact, 1-based (between beads `contact` and `contact + 1`).
+        contact: usize,
+    },
     /// Solitary-wave speed from a least-squares fit of first-peak time against bead index,
     /// times the bead spacing, m/s.
-    SolitonSpeed { from: usize, to: usize },
+    SolitonSpeed {
+        /// First bead of the range, 1-based.
+        from: usize,
+        /// Last bead of the range, 1-based, inclusive.
+        to: usize,
+    },
     /// Mean first-peak velocity over the range divided by the striker speed.
-    SolitonAmplitude { from: usize, to: usize },
+    SolitonAmplitude {
+        /// First bead of the range, 1-based.
+        from: usize,
+        /// Last bead of the range, 1-based, inclusive.
+        to: usize,
+    },
     /// `v_m / (nu_s delta_m)` of the wave over the range.
-    SolitonVelocityOverlapRatio { from: usize, to: usize },
+    SolitonVelocityOverlapRatio {
+        /// First bead of the range, 1-based.
+        from: usize,
+        /// Last bead of the range, 1-based, inclusive.
+        to: usize,
+    },
     /// FWHM of `v_bead(t)` times the speed in particles per second: width in particles.
-    SolitonVelocityFwhm { bead: usize, from: usize, to: usize },
+    SolitonVelocityFwhm {
+        /// Bead whose velocity profile `v_bead(t)` is measured, 1-based.
+        bead: usize,
+        /// First bead of the range the speed is measured over, 1-based.
+        from: usize,
+        /// Last bead of the range the speed is measured over, 1-based, inclusive.
+        to: usize,
+    },
     /// Largest relative energy error over the run.
     EnergyError,
     /// Largest relative momentum error over the run.
     MomentumError,
     /// Fraction of neighbouring pairs in the range whose first-peak jump has the sign the
     /// BCA predicts (up at a heavy -> light contact, down at light -> heavy).
-    BcaJumpAgreement { from: usize, to: usize },
+    BcaJumpAgreement {
+        /// First bead of the range, 1-based.
+        from: usize,
+        /// Last bead of the range, 1-based, inclusive.
+        to: usize,
+    },
     /// First-peak velocity of every bead of the range, m/s (a vector).
-    FirstPeakVelocities { from: usize, to: usize },
+    FirstPeakVelocities {
+        /// First bead of the range, 1-based.
+        from: usize,
+        /// Last bead of the range, 1-based, inclusive.
+        to: usize,
+    },
     /// First-peak (arrival) time of every bead of the range, s (a vector).
-    ArrivalTimes { from: usize, to: usize },
+    ArrivalTimes {
+        /// First bead of the range, 1-based.
+        from: usize,
+        /// Last bead of the range, 1-based, inclusive.
+        to: usize,
+    },
     /// Slope of ln(speed) against ln(peak velocity) over a sweep of striker speeds.
     PowerLawExponent {
+        /// First bead of the range, 1-based.
         from: usize,
+        /// Last bead of the range, 1-based, inclusive.
         to: usize,
+        /// Striker speeds of the sweep, m/s.
         striker_velocities: Vec<f64>,
     },
     /// Least-squares slope of ln(error) against ln(dt) over a dt sweep against a private
     /// reference solution; needs `stop.end_time` and contacts that never open.
     ObservedOrder {
+        /// Largest step of the sweep, s.
         dt_max: f64,
+        /// Number of refinements of the step by sqrt(2).
         refinements: u32,
+        /// Errors used by the order fit, `[smallest, largest]`, relative.
         window: [f64; 2],
     },
 }
@@ -256,7 +320,9 @@ impl Observable {
 /// A parsed check.
 #[derive(Debug, Clone)]
 pub struct Check {
+    /// The parsed observable.
     pub observable: Observable,
+    /// The check as written.
     pub spec: CheckSpec,
 }
 
@@ -265,10 +331,13 @@ pub struct Check {
 pub struct Case {
     /// File stem, e.g. `two-body-s0.5`.
     pub name: String,
+    /// Path of the case file.
     pub path: PathBuf,
+    /// The file as parsed.
     pub file: CaseFile,
     /// The run config with the case's `[config]` applied over the defaults.
     pub config: Config,
+    /// The parsed checks, in order.
     pub checks: Vec<Check>,
 }
 

@@ -118,23 +118,29 @@ pub enum ValidationError {
 
 /// What a suite run produced.
 pub struct SuiteReport {
+    /// One row per check, case and method.
     pub rows: Vec<Row>,
     /// Messages of `--bless` (what changed in which reference).
     pub blessed: Vec<String>,
+    /// Wall-clock time of the suite, s.
     pub wall_seconds: f64,
+    /// Whether only the quick subset ran.
     pub quick: bool,
 }
 
 impl SuiteReport {
+    /// Whether there were checks and every one passed.
     pub fn passed(&self) -> bool {
         !self.rows.is_empty() && self.rows.iter().all(|r| r.verdict == Verdict::Pass)
     }
+    /// The rows that did not pass (failed or errors).
     pub fn failures(&self) -> Vec<&Row> {
         self.rows
             .iter()
             .filter(|r| r.verdict != Verdict::Pass)
             .collect()
     }
+    /// One line: quick or full suite, checks, passed, failed, wall time.
     pub fn summary(&self) -> String {
         let n = self.rows.len();
         let f = self.failures().len();

@@ -18,7 +18,9 @@ use std::path::Path;
 /// A scalar or a per-bead vector.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Value {
+    /// One number.
     Scalar(f64),
+    /// One number per bead of a range.
     Vector(Vec<f64>),
 }
 
@@ -85,11 +87,15 @@ pub enum ReferenceError {
 
 /// Everything a theory function may use.
 pub struct Ctx<'a> {
+    /// The chain of the run.
     pub chain: &'a Chain,
     /// Initial velocity of bead 1, m/s.
     pub v1: f64,
+    /// The method that ran.
     pub method: &'a MethodInfo,
+    /// The observable being checked.
     pub observable: &'a Observable,
+    /// What the run measured besides the observable.
     pub aux: Aux,
 }
 
@@ -112,9 +118,11 @@ impl Ctx<'_> {
 
 /// A named reference function.
 pub struct TheoryFn {
+    /// Name a case gives in `reference.theory`, e.g. `two_body.velocity_ratio`.
     pub name: &'static str,
     /// What it computes and where it comes from.
     pub doc: &'static str,
+    /// The function: the reference value for a run.
     pub f: fn(&Ctx) -> Result<Value, ReferenceError>,
 }
 
@@ -246,12 +254,17 @@ pub fn theory(name: &str, ctx: &Ctx) -> Result<Value, ReferenceError> {
 /// Header of a stored reference file.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct StoredHeader {
+    /// Name of the case (file stem).
     pub case: String,
+    /// The case's description.
     pub description: String,
+    /// Version of granchain that wrote the file.
     pub granchain_version: String,
+    /// Git commit the file was blessed at.
     pub git_commit: String,
     /// UTC date of the bless, YYYY-MM-DD.
     pub date: String,
+    /// Name of the method that produced the values.
     pub method: String,
     /// Time step, s (fixed-step methods).
     pub dt: f64,
@@ -263,25 +276,33 @@ pub struct StoredHeader {
     pub tolerances: BTreeMap<String, StoredTolerance>,
 }
 
+/// The tolerance a stored-reference check compares with, and the reason for it.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct StoredTolerance {
+    /// Largest relative error, dimensionless.
     pub relative: Option<f64>,
+    /// Largest absolute error, in the quantity's unit.
     pub absolute: Option<f64>,
+    /// Why this tolerance.
     pub why: String,
 }
 
 /// A stored reference: header and one vector per quantity (`null` where a bead had no peak).
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct StoredFile {
+    /// Who made the file, when, and with what.
     pub header: StoredHeader,
+    /// Per quantity label: one value per bead.
     pub values: BTreeMap<String, Vec<Option<f64>>>,
 }
 
 impl StoredFile {
+    /// Path of the stored reference `name` in `dir`, `<dir>/<name>.json`.
     pub fn path(dir: &Path, name: &str) -> std::path::PathBuf {
         dir.join(format!("{name}.json"))
     }
 
+    /// Read the stored reference `name` from `dir`; `None` when there is none yet.
     pub fn load(dir: &Path, name: &str) -> Result<Option<StoredFile>, ReferenceError> {
         let p = Self::path(dir, name);
         let stored = |message: String| ReferenceError::Stored {
@@ -297,6 +318,7 @@ impl StoredFile {
         }
     }
 
+    /// The values of `quantity`, NaN where a bead had no peak; `None` when the file does not have it.
     pub fn vector(&self, quantity: &str) -> Option<Vec<f64>> {
         self.values
             .get(quantity)

@@ -3,6 +3,7 @@
 use super::case::Expect;
 use serde::Serialize;
 
+/// The outcome of one row.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Verdict {
@@ -17,18 +18,27 @@ pub enum Verdict {
 /// One line of the table: one check of one case with one method.
 #[derive(Debug, Clone, Serialize)]
 pub struct Row {
+    /// Name of the case.
     pub case: String,
+    /// Label of the check's observable.
     pub check: String,
     /// Where the reference comes from (theory name, `value` or `stored:<file>`).
     pub reference_source: String,
+    /// Name of the method.
     pub method: String,
+    /// The measured value (for a vector: at the worst bead), in the observable's unit.
     pub value: f64,
+    /// The reference value, same unit and bead.
     pub reference: f64,
+    /// Error of `value` against `reference`: relative or absolute as `tolerance_kind` says.
     pub error: f64,
+    /// The tolerance the error is compared with.
     pub tolerance: f64,
     /// `rel` or `abs`.
     pub tolerance_kind: &'static str,
+    /// What the check asserts (agree or disagree).
     pub expect: Expect,
+    /// The outcome.
     pub verdict: Verdict,
     /// Details: worst bead of a vector, sweep points, the error message.
     pub note: String,
@@ -39,6 +49,7 @@ pub struct Row {
 }
 
 impl Row {
+    /// The verdict as printed, taking the expectation into account.
     pub fn verdict_text(&self) -> &'static str {
         match (self.verdict, self.expect) {
             (Verdict::Pass, Expect::Agree) => "pass",
