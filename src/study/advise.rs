@@ -69,32 +69,48 @@ pub struct AdviseOptions {
 /// One pilot run of a method.
 #[derive(Debug, Clone, Serialize)]
 pub struct PilotPoint {
+    /// Pilot setting: dt (s) for a fixed-step method, rtol for an adaptive one.
     pub setting: f64,
+    /// Relative error in the observable on the K1 pilot.
     pub error_k1: f64,
+    /// Relative error in the observable on the K2 pilot.
     pub error_k2: f64,
+    /// Force evaluations of the K2 pilot.
     pub force_evaluations_k2: u64,
+    /// Steps of the K2 pilot.
     pub steps_k2: u64,
+    /// CPU time of the K2 pilot, s.
     pub cpu_seconds: f64,
+    /// Whether the point enters the fit: both errors finite, positive, below 1e-2 and not below what the pilot references can verify.
     pub usable: bool,
 }
 
 /// A method's prediction for the full run.
 #[derive(Debug, Clone, Serialize)]
 pub struct Prediction {
+    /// Name of the method.
     pub method: &'static str,
+    /// Whether the method is adaptive (then `setting` is an rtol).
     pub adaptive: bool,
     /// dt (s) or rtol.
     pub setting: f64,
     /// atol, m (adaptive).
     pub atol: Option<f64>,
+    /// Predicted relative error of the full run in the observable, `G exp(a) x^p`.
     pub predicted_error: f64,
+    /// Predicted force evaluations of the full run.
     pub predicted_force_evaluations: f64,
+    /// Predicted CPU time of the full run, s.
     pub predicted_cpu_seconds: f64,
     /// Fitted order in the setting, growth exponent and factor, safety factor.
     pub order: f64,
+    /// Growth exponent `beta` of the error from the K1 to the K2 pilot.
     pub growth_exponent: f64,
+    /// Growth factor `G = (K / K2)^beta` of the error from the K2 pilot to the full run.
     pub growth_factor: f64,
+    /// Safety factor `S` on the tolerance.
     pub safety: f64,
+    /// The pilot runs of the method, coarsest first.
     pub pilots: Vec<PilotPoint>,
     /// Why the method cannot be recommended (empty if it can).
     pub problem: String,
@@ -103,29 +119,47 @@ pub struct Prediction {
 /// The recommendation with its evidence.
 #[derive(Debug, Clone, Serialize)]
 pub struct Advice {
+    /// The observable the tolerance is on.
     pub observable: Observable,
+    /// Tolerance: relative error in the observable.
     pub tol: f64,
+    /// CPU time available for the full run, s.
     pub budget: Option<f64>,
+    /// Whether a method is predicted to meet the tolerance within the budget.
     pub feasible: bool,
+    /// The recommendation (or why there is none) in one sentence.
     pub message: String,
+    /// Name of the recommended method.
     pub method: Option<&'static str>,
+    /// Recommended time step, s (fixed-step method).
     pub dt: Option<f64>,
+    /// Recommended relative tolerance (adaptive method).
     pub rtol: Option<f64>,
+    /// Recommended absolute displacement tolerance, m (adaptive method).
     pub atol: Option<f64>,
+    /// Predicted relative error of the recommendation (NaN without one).
     pub predicted_error: f64,
+    /// Predicted force evaluations of the recommendation.
     pub predicted_force_evaluations: f64,
+    /// Predicted CPU time of the recommendation, s.
     pub predicted_cpu_seconds: f64,
     /// Full run: stop bead (1-based), chain beads, end time.
     pub full_bead: usize,
+    /// Number of beads of the full run's chain.
     pub full_beads: usize,
+    /// Estimated end time of the full run, s.
     pub full_end_time: f64,
     /// Pilots: stop beads (1-based), chain beads, end times.
     pub pilot_beads: [usize; 2],
+    /// Number of beads of the two pilot chains.
     pub pilot_chain_beads: [usize; 2],
+    /// End times of the two pilots, s.
     pub pilot_end_times: [f64; 2],
+    /// Description of each pilot's reference and its uncertainty.
     pub pilot_reference: [String; 2],
     /// CPU seconds of all pilots and their references.
     pub pilot_cpu_seconds: f64,
+    /// The prediction of every method considered, by predicted CPU time, those that cannot be recommended last.
     pub candidates: Vec<Prediction>,
 }
 

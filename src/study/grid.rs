@@ -28,6 +28,7 @@ use serde::Serialize;
 /// Which methods and settings the grid covers.
 #[derive(Clone)]
 pub struct GridOptions {
+    /// Methods to run.
     pub methods: Vec<&'static MethodEntry>,
     /// The observable that ends a method's refinement at the reference's floor.
     pub primary: Observable,
@@ -37,13 +38,16 @@ pub struct GridOptions {
     pub max_points: usize,
     /// Largest dt, s; `None`: 0.25 / omega_max.
     pub dt_start: Option<f64>,
+    /// First (coarsest) rtol of adaptive methods.
     pub rtol_start: f64,
+    /// Smallest rtol of adaptive methods.
     pub rtol_min: f64,
     /// Settings run once besides the grid (the config's own setting: the baseline).
     pub baseline: Option<Setting>,
 }
 
 impl GridOptions {
+    /// Options for `methods` with the default limits, primary observable arrival.
     pub fn new(methods: Vec<&'static MethodEntry>) -> Self {
         GridOptions {
             methods,
@@ -61,19 +65,31 @@ impl GridOptions {
 /// One run of the grid.
 #[derive(Debug, Clone, Serialize)]
 pub struct Row {
+    /// Name of the method.
     pub method: &'static str,
+    /// Nominal (classical) order of the method.
     pub order: u32,
+    /// Whether the method is adaptive.
     pub adaptive: bool,
+    /// Whether the method is implicit.
     pub implicit: bool,
     /// The config's own setting (run once, not part of the method's line).
     pub baseline: bool,
+    /// The setting: dt or rtol.
     pub knob: Knob,
+    /// Steps taken.
     pub steps: u64,
+    /// Steps rejected by an error test.
     pub rejected_steps: u64,
+    /// Force evaluations.
     pub force_evaluations: u64,
+    /// Jacobian evaluations (implicit methods).
     pub jacobian_evaluations: u64,
+    /// LU factorisations (implicit methods).
     pub lu_factorisations: u64,
+    /// Wall-clock time of the run, s.
     pub wall_seconds: f64,
+    /// CPU time of the run, s.
     pub cpu_seconds: f64,
     /// arrival, peak, state, energy (NaN when the run failed).
     pub errors: [f64; 4],
@@ -84,12 +100,15 @@ pub struct Row {
 }
 
 impl Row {
+    /// Whether the run succeeded.
     pub fn ok(&self) -> bool {
         self.status == "ok"
     }
+    /// Error of the run in observable `o`.
     pub fn error(&self, o: Observable) -> f64 {
         self.errors[o.index()]
     }
+    /// Whether the error in `o` is below 10x the reference's uncertainty.
     pub fn flagged(&self, o: Observable) -> bool {
         self.flags[o.index()]
     }
@@ -198,14 +217,18 @@ pub fn run(
 /// Observed order of one method in one observable.
 #[derive(Debug, Clone, Serialize)]
 pub struct Order {
+    /// Name of the method.
     pub method: &'static str,
+    /// Nominal (classical) order of the method.
     pub nominal: u32,
+    /// The observable the order is measured in.
     pub observable: Observable,
     /// Least-squares slope of ln(error) against ln(dt) (fixed-step methods; NaN otherwise).
     pub dt_order: f64,
     /// Minus the slope of ln(error) against ln(force evaluations): the order per unit work,
     /// comparable between fixed-step and adaptive methods.
     pub work_order: f64,
+    /// Number of points in the fit.
     pub points: usize,
 }
 
@@ -251,11 +274,14 @@ pub fn orders(rows: &[Row], o: Observable, max_error: f64) -> Vec<Order> {
 /// Cost measure for the accuracy table.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Cost {
+    /// Force evaluations of a run.
     ForceEvaluations,
+    /// CPU time of a run, s.
     CpuSeconds,
 }
 
 impl Cost {
+    /// This cost of row `r`.
     pub fn of(&self, r: &Row) -> f64 {
         match self {
             Cost::ForceEvaluations => r.force_evaluations as f64,

@@ -192,9 +192,13 @@ pub fn methods_from(list: Option<&str>) -> Result<Vec<&'static MethodEntry>, Inv
 /// A method at the accuracy it needs for one target.
 #[derive(Debug, Clone)]
 pub struct Candidate {
+    /// Name of the method.
     pub method: &'static str,
+    /// The setting (dt or rtol) interpolated to meet the target.
     pub knob: Knob,
+    /// Force evaluations to meet the target (interpolated).
     pub evals: f64,
+    /// CPU time to meet the target (interpolated), s.
     pub cpu: f64,
 }
 
@@ -202,6 +206,7 @@ pub struct Candidate {
 /// setting (the baseline).
 #[derive(Debug, Clone)]
 pub struct Winner {
+    /// Accuracy target: relative error in the observable.
     pub target: f64,
     /// Least CPU time.
     pub best: Option<Candidate>,
@@ -209,10 +214,13 @@ pub struct Winner {
     pub fewest_evals: Option<String>,
     /// The winner rerun at its interpolated setting: (error, least CPU s over the repeats).
     pub confirmed: Option<(f64, f64)>,
+    /// Whether the baseline setting meets the target.
     pub baseline_meets: bool,
+    /// Error of the baseline setting in the observable.
     pub baseline_error: f64,
     /// Baseline cost over the winner's (force evaluations, CPU).
     pub factor_evals: f64,
+    /// Baseline CPU time over the winner's.
     pub factor_cpu: f64,
     /// The baseline method's own line at the target: (evals, CPU s).
     pub baseline_line: Option<(f64, f64)>,
@@ -368,11 +376,17 @@ impl Default for StudyOptions {
 
 /// Everything a study produced.
 pub struct StudyResult {
+    /// The chain and what was measured on it.
     pub problem: Problem,
+    /// The converged reference the runs are compared with.
     pub reference: Reference,
+    /// One row per run of the grid.
     pub rows: Vec<Row>,
+    /// The cheapest method at each accuracy target.
     pub winners: Vec<Winner>,
+    /// The study report as Markdown.
     pub markdown: String,
+    /// Wall-clock time of the whole study, s.
     pub seconds: f64,
 }
 

@@ -38,13 +38,18 @@ pub fn observed(out: &RunOutput, beads: &[usize]) -> Observed {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Observable {
+    /// Arrival (first-peak) time of the measured beads.
     Arrival,
+    /// First-peak velocity of the measured beads.
     Peak,
+    /// Final state (displacements and velocities) at the common end time.
     State,
+    /// Largest relative energy error over the run.
     Energy,
 }
 
 impl Observable {
+    /// Every observable, in index order.
     pub const ALL: [Observable; 4] = [
         Observable::Arrival,
         Observable::Peak,
@@ -52,6 +57,7 @@ impl Observable {
         Observable::Energy,
     ];
 
+    /// The name used in reports and on the command line.
     pub fn name(&self) -> &'static str {
         match self {
             Observable::Arrival => "arrival",

@@ -14,6 +14,7 @@ use std::time::Instant;
 /// final states of different methods are comparable.
 #[derive(Debug, Clone)]
 pub struct Problem {
+    /// The chain.
     pub chain: Chain,
     /// Initial velocities, m/s.
     pub velocities: Vec<f64>,
@@ -23,6 +24,7 @@ pub struct Problem {
     pub end_time: f64,
     /// Absolute peak threshold, m/s.
     pub peak_threshold: f64,
+    /// Limits beyond which a run is stopped as unphysical.
     pub limits: Limits,
     /// First-step guess of adaptive methods, s.
     pub h0: f64,
@@ -52,6 +54,7 @@ pub enum Knob {
 }
 
 impl Knob {
+    /// The dt (s) or rtol.
     pub fn value(&self) -> f64 {
         match *self {
             Knob::Dt(x) | Knob::Rtol(x) => x,
@@ -64,6 +67,7 @@ impl Knob {
             Knob::Rtol(_) => Knob::Rtol(x),
         }
     }
+    /// The setting as printed, e.g. `dt = 1.000e-7 s`.
     pub fn label(&self) -> String {
         match self {
             Knob::Dt(x) => format!("dt = {x:.3e} s"),
@@ -75,7 +79,9 @@ impl Knob {
 /// A method at one setting.
 #[derive(Clone, Copy)]
 pub struct Setting {
+    /// The method.
     pub method: &'static MethodEntry,
+    /// Its dt or rtol.
     pub knob: Knob,
     /// Absolute displacement tolerance, m (adaptive methods); `None`: the method's default.
     pub atol: Option<f64>,
@@ -96,6 +102,7 @@ impl Setting {
         }
     }
 
+    /// Name of the method.
     pub fn name(&self) -> &'static str {
         self.method.info.name
     }
@@ -108,8 +115,9 @@ pub struct Observed {
     pub arrival: Vec<f64>,
     /// First-peak velocity of each measured bead, m/s; NaN if none.
     pub peak: Vec<f64>,
-    /// Final state at `end_time`.
+    /// Final displacements at `end_time`, m.
     pub x: Vec<f64>,
+    /// Final velocities at `end_time`, m/s.
     pub v: Vec<f64>,
     /// Largest relative energy error over the run.
     pub energy_error: f64,
@@ -118,12 +126,15 @@ pub struct Observed {
 /// One measured run.
 #[derive(Debug, Clone)]
 pub struct Measurement {
+    /// Cost counters of the run.
     pub counters: Counters,
+    /// Wall-clock time of the run, s.
     pub wall_seconds: f64,
     /// CPU time of the thread that ran it (Linux `/proc/thread-self/schedstat`), s; the wall
     /// time where that is not available. Unlike wall time it does not grow when other
     /// processes share the cores.
     pub cpu_seconds: f64,
+    /// What the run produced that the study compares.
     pub observed: Observed,
 }
 

@@ -40,6 +40,7 @@ use serde::Serialize;
 /// How to build the reference.
 #[derive(Clone, Copy)]
 pub struct RefOptions {
+    /// The method the reference is computed with.
     pub method: &'static MethodEntry,
     /// Requested uncertainty of arrival, peak and state (same measures as the study).
     pub tol: f64,
@@ -57,8 +58,11 @@ pub struct RefOptions {
 /// One level of the refinement.
 #[derive(Debug, Clone, Serialize)]
 pub struct Level {
+    /// The level's setting: dt or rtol.
     pub knob: Knob,
+    /// Force evaluations of the level.
     pub force_evaluations: u64,
+    /// CPU time of the level, s.
     pub cpu_seconds: f64,
     /// Difference from the previous level in arrival, peak, state (NaN for the first).
     pub change: [f64; 3],
@@ -69,21 +73,27 @@ pub struct Level {
 /// The converged (or best achieved) reference.
 #[derive(Debug, Clone, Serialize)]
 pub struct Reference {
+    /// Name of the method.
     pub method: &'static str,
+    /// The levels, coarsest first.
     pub levels: Vec<Level>,
     /// The finest level's setting.
     pub finest: Knob,
+    /// What the finest level produced.
     #[serde(skip)]
     pub observed: Observed,
     /// Stated uncertainty of arrival, peak, state, energy (energy needs no reference: 0).
     pub uncertainty: [f64; 4],
+    /// Requested uncertainty.
     pub tol: f64,
+    /// Whether the requested uncertainty was reached.
     pub converged: bool,
     /// Why refinement stopped.
     pub stopped: String,
 }
 
 impl Reference {
+    /// Stated uncertainty of observable `o`.
     pub fn uncertainty_of(&self, o: Observable) -> f64 {
         self.uncertainty[o.index()]
     }

@@ -113,7 +113,7 @@ pub struct CheckSpec {
     pub bead: Option<usize>,
     /// Contact (1-based, between beads j and j+1).
     pub contact: Option<usize>,
-    /// First and last bead (1-based, inclusive) of range observables.
+    /// First bead (1-based) of range observables.
     pub from_bead: Option<usize>,
     /// Last bead (1-based, inclusive) of range observables.
     pub to_bead: Option<usize>,
