@@ -347,9 +347,15 @@ pub(crate) fn apply_kind_defaults(c: &mut Config) {
 }
 
 /// Store `value` under `key`: the one typed setter, shared by files, `--set` and sweep axes.
-/// A `[chain]` key that the config's chain kind does not use is refused, naming the kind.
+/// A `[chain]` key that the config's chain kind does not use is refused, naming the kind,
+/// unless it holds the key's default: the resolved `config.toml` that earlier versions wrote
+/// lists every key (e.g. `gamma = 0.5` on a uniform chain, `first_segment = "light"` on an
+/// alternating one), and those files stay runnable as they are. Such a value is ignored.
 pub(crate) fn store(c: &mut Config, key: &Key, value: toml::Value) -> Result<(), SetError> {
     if !c.chain.kind.uses(key) {
+        if key.default.value().as_ref() == Some(&value) {
+            return Ok(());
+        }
         return Err(SetError::Invalid(not_used(&c.chain.kind, key, &value)));
     }
     (key.set)(c, value)
@@ -576,6 +582,19 @@ mod tests {
                 assert_eq!(format!("x: {e2}"), e);
             }
         }
+    }
+
+    /// The resolved config.toml of earlier versions lists every key, unused ones at their
+    /// defaults: such a file still loads (the default is ignored), while a non-default value of
+    /// a key the kind does not use is still refused.
+    #[test]
+    fn earlier_config_files_with_unused_defaults_still_load() {
+        let text = "[chain]\nkind = \"uniform\"\ngamma = 0.5\nfirst_segment = \"light\"\n";
+        let c = Config::from_toml(text, &[], "x").unwrap();
+        assert_eq!(c.chain.gamma(), None);
+        let text = "[chain]\nkind = \"uniform\"\ngamma = 0.6\n";
+        let e = Config::from_toml(text, &[], "x").unwrap_err().to_string();
+        assert!(e.contains("not used by kind = \"uniform\""), "{e}");
     }
 
     /// `summary.json` keeps today's field names: optional keys are `null`, unused kind keys

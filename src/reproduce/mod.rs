@@ -2,7 +2,7 @@
 //! write the data behind them and test each of its claims with a stated measure and criterion.
 //!
 //! The parts every paper shares live here: [`claim`] (a claim, its test and its verdict),
-//! [`checks`] (self-checks of a reproduction against reruns), [`runner`] (the paper's runs in
+//! [`checks`] (self-checks of a reproduction against reruns), [`crate::jobs::run_by_cost`] (the runs in
 //! parallel, deterministically) and [`files`] (CSV, figures and the report in one directory).
 //! A paper is one folder (e.g. [`huang2014`]) plus one line in [`PAPERS`]; [`reproduce`] looks
 //! the name up and runs it.
@@ -12,7 +12,6 @@
 pub mod checks;
 pub mod claim;
 pub mod files;
-pub mod runner;
 
 pub use claim::Claim;
 
@@ -240,8 +239,8 @@ impl ReproduceError {
     }
 }
 
-impl From<runner::PoolError> for ReproduceError {
-    fn from(e: runner::PoolError) -> Self {
+impl From<crate::jobs::PoolError> for ReproduceError {
+    fn from(e: crate::jobs::PoolError) -> Self {
         ReproduceError::Threads {
             threads: e.threads,
             message: e.message,

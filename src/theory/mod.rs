@@ -26,6 +26,20 @@ pub fn natural_length(m: f64, k: f64, v: f64) -> f64 {
     v.abs() * natural_time(m, k, v)
 }
 
+/// A generous time limit for the leading peak to reach bead `k`: ten times the time a
+/// monodisperse wave of the chain's heaviest bead and softest contact would take, hopping one
+/// bead every 1.19 (m/k)^{2/5} v^{-1/5} (docs/model.md, the Nesterenko wave).
+pub fn peak_time_limit(chain: &crate::chain::Chain, k: usize, speed: f64) -> f64 {
+    let m = chain.mass.iter().cloned().fold(0.0, f64::max);
+    let kn = chain
+        .stiffness
+        .iter()
+        .cloned()
+        .fold(f64::INFINITY, f64::min);
+    let t0 = (m / kn).powf(0.4) * speed.abs().max(1e-300).powf(-0.2);
+    10.0 * 1.19 * t0 * (k as f64 + 2.0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -41,18 +55,4 @@ mod tests {
         assert!((natural_time(m, k, 32.0) / t0 - 0.5).abs() < 1e-15);
         assert!((natural_length(m, k, 32.0) / natural_length(m, k, 1.0) - 16.0).abs() < 1e-13);
     }
-}
-
-/// A generous time limit for the leading peak to reach bead `k`: ten times the time a
-/// monodisperse wave of the chain's heaviest bead and softest contact would take, hopping one
-/// bead every 1.19 (m/k)^{2/5} v^{-1/5} (docs/model.md, the Nesterenko wave).
-pub fn peak_time_limit(chain: &crate::chain::Chain, k: usize, speed: f64) -> f64 {
-    let m = chain.mass.iter().cloned().fold(0.0, f64::max);
-    let kn = chain
-        .stiffness
-        .iter()
-        .cloned()
-        .fold(f64::INFINITY, f64::min);
-    let t0 = (m / kn).powf(0.4) * speed.abs().max(1e-300).powf(-0.2);
-    10.0 * 1.19 * t0 * (k as f64 + 2.0)
 }

@@ -7,7 +7,7 @@ use crate::observe::profiles::{Snapshot, Trigger};
 use crate::observe::series::Series as TimeSeries;
 use crate::progress::Progress;
 use crate::reproduce::checks::same;
-use crate::reproduce::runner::run_jobs;
+use crate::jobs::run_by_cost;
 use crate::reproduce::ReproduceError;
 
 /// What to run. [`Plan::paper`] is the full reproduction; tests use smaller plans through the
@@ -339,5 +339,5 @@ pub fn run_all(
 ) -> Result<Vec<RunResult>, ReproduceError> {
     plan.check()?;
     let jobs = jobs(plan)?;
-    run_jobs(&jobs, Job::cost, threads, "huang2014", progress, run_job)
+    run_by_cost(&jobs, Job::cost, threads, "huang2014", progress, run_job)
 }
