@@ -93,6 +93,32 @@ pub struct IntegratorConfig {
     pub atol: Option<f64>,
 }
 
+impl IntegratorConfig {
+    /// Replace the settings that are given (the command line's `--method`, `--dt`, `--rtol`,
+    /// `--atol`, or a reproduction's method options) and keep the others. The values are
+    /// checked by [`Config::resolve`], and named there, exactly as the same keys in a file.
+    pub fn override_with(
+        &mut self,
+        method: Option<&str>,
+        dt: Option<f64>,
+        rtol: Option<f64>,
+        atol: Option<f64>,
+    ) {
+        if let Some(m) = method {
+            self.method = m.to_string();
+        }
+        if let Some(x) = dt {
+            self.dt = x;
+        }
+        if let Some(x) = rtol {
+            self.rtol = x;
+        }
+        if let Some(x) = atol {
+            self.atol = Some(x);
+        }
+    }
+}
+
 /// `[stop]`: when the run ends.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StopConfig {

@@ -31,19 +31,9 @@ impl MethodArgs {
     /// Set the typed integrator fields of `config` from the flags given. Values are checked
     /// (and named in messages) by [`Config::resolve`], exactly as the same keys in a file.
     pub fn apply(&self, config: &mut Config) {
-        let ic = &mut config.integrator;
-        if let Some(m) = &self.method {
-            ic.method = m.clone();
-        }
-        if let Some(x) = self.dt {
-            ic.dt = x;
-        }
-        if let Some(x) = self.rtol {
-            ic.rtol = x;
-        }
-        if let Some(x) = self.atol {
-            ic.atol = Some(x);
-        }
+        config
+            .integrator
+            .override_with(self.method.as_deref(), self.dt, self.rtol, self.atol);
     }
 }
 

@@ -87,19 +87,8 @@ impl ReproduceOptions {
 
     /// `base` with the method settings of these options in place of its own.
     pub fn apply_method(&self, base: &mut Config) {
-        let ic = &mut base.integrator;
-        if let Some(m) = &self.method {
-            ic.method = m.clone();
-        }
-        if let Some(x) = self.dt {
-            ic.dt = x;
-        }
-        if let Some(x) = self.rtol {
-            ic.rtol = x;
-        }
-        if let Some(x) = self.atol {
-            ic.atol = Some(x);
-        }
+        base.integrator
+            .override_with(self.method.as_deref(), self.dt, self.rtol, self.atol);
     }
 
     /// A paper's base config with these options' method settings, checked.
