@@ -22,28 +22,8 @@ pub fn pulse_width(r: &RunResult, j: usize, frac: f64) -> f64 {
         return f64::NAN;
     };
     let v: Vec<f64> = s.velocity.iter().map(|row| row[c]).collect();
-    let (k, vmax) =
-        v.iter().enumerate().fold(
-            (0, f64::NEG_INFINITY),
-            |m, (i, &x)| if x > m.1 { (i, x) } else { m },
-        );
-    let thr = frac * vmax;
-    let mut lo = k;
-    while lo > 0 && v[lo - 1] >= thr {
-        lo -= 1;
-    }
-    let mut hi = k;
-    while hi + 1 < v.len() && v[hi + 1] >= thr {
-        hi += 1;
-    }
-    if lo == 0 || hi + 1 == v.len() {
-        return f64::NAN;
-    }
-    let t = &s.time;
-    let left = t[lo - 1] + (t[lo] - t[lo - 1]) * (thr - v[lo - 1]) / (v[lo] - v[lo - 1]);
-    let right = t[hi] + (t[hi + 1] - t[hi]) * (v[hi] - thr) / (v[hi] - v[hi + 1]);
     let per_bead = (r.t(41) - r.t(31)) / 10.0;
-    (right - left) / per_bead
+    crate::measure::time_above_fraction_of_max(&s.time, &v, frac) / per_bead
 }
 
 /// The largest velocity behind the leading pulse in a snapshot taken when the peak is at bead
