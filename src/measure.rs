@@ -146,15 +146,7 @@ pub fn mean_arrival_velocity(
     Ok(p.iter().map(|p| p.velocity).sum::<f64>() / p.len() as f64)
 }
 
-/// Least-squares slope of y against x.
-pub fn least_squares_slope(x: &[f64], y: &[f64]) -> f64 {
-    let n = x.len() as f64;
-    let mx = x.iter().sum::<f64>() / n;
-    let my = y.iter().sum::<f64>() / n;
-    let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
-    let sxx: f64 = x.iter().map(|a| (a - mx) * (a - mx)).sum();
-    sxy / sxx
-}
+pub use crate::numerics::fit::least_squares_slope;
 
 // ------------------------------------------------------------------------------------------
 // Width

@@ -4,6 +4,10 @@
 //! library underneath takes plain option structs and returns typed errors
 //! (tests/cli_layering.rs checks this).
 
+// The doc comments of the clap types are the --help text, where `<NAME>` is the placeholder a
+// user sees; rustdoc would read it as an unclosed HTML tag.
+#![allow(rustdoc::invalid_html_tags)]
+
 pub mod advise;
 pub mod failure;
 pub mod methods;

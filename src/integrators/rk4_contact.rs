@@ -62,18 +62,25 @@ pub const ENTRY: MethodEntry = MethodEntry {
     scheme: Scheme::Opaque,
 };
 
-/// Window half-width as a fraction of the collision time scale, and the s-step factor.
+/// Classical RK4 at a fixed step, with every contact event located and the windows around
+/// events stepped in s = sqrt(|t - t_event|) (see the module documentation).
 pub struct Rk4Contact {
-    h: f64,
-    d_frac: f64,
-    d: f64,
-    ds: f64,
+    /// The step away from events, s.
+    step: f64,
+    /// Window half-width in units of the collision time scale.
+    window_fraction: f64,
+    /// Window half-width around an event, s.
+    window: f64,
+    /// Step in the variable s = sqrt(|t - t_event|) inside a window.
+    s_step: f64,
     /// Overlaps this small at a step's start are "at the event" already (see `advance`).
-    d_eps: f64,
-    n: usize,
-    t0: f64,
+    at_event_overlap: f64,
+    /// Number of beads.
+    beads: usize,
+    /// Time the run started at, s.
+    start_time: f64,
     /// The integration frontier.
-    f: State,
+    frontier: State,
     /// Produced, not yet handed out (oldest first).
     queue: VecDeque<State>,
     /// The last state handed out (the oldest rollback target).
@@ -98,17 +105,18 @@ pub struct Rk4Contact {
 }
 
 impl Rk4Contact {
-    /// `h`: step, s; `d_frac`: window half-width in units of the collision time scale.
-    pub fn new(h: f64, d_frac: f64) -> Self {
+    /// `step`: the step away from events, s; `window_fraction`: window half-width in units of
+    /// the collision time scale.
+    pub fn new(step: f64, window_fraction: f64) -> Self {
         Rk4Contact {
-            h,
-            d_frac,
-            d: 0.0,
-            ds: 0.0,
-            d_eps: 0.0,
-            n: 0,
-            t0: 0.0,
-            f: State::zeros(0),
+            step,
+            window_fraction,
+            window: 0.0,
+            s_step: 0.0,
+            at_event_overlap: 0.0,
+            beads: 0,
+            start_time: 0.0,
+            frontier: State::zeros(0),
             queue: VecDeque::new(),
             base: State::zeros(0),
             pool: Vec::new(),
@@ -136,7 +144,7 @@ impl Rk4Contact {
     }
 
     fn take_state(&mut self) -> State {
-        self.pool.pop().unwrap_or_else(|| State::zeros(self.n))
+        self.pool.pop().unwrap_or_else(|| State::zeros(self.beads))
     }
 
     /// One RK4 step in the variable `u` with `t = tau(u)`, `dt/du = w(u)`, from the frontier
@@ -153,16 +161,16 @@ impl Rk4Contact {
         let (w0, wm, w1) = w;
         let half = 0.5 * du;
         let Rk4Contact {
-            f,
+            frontier: f,
             accx,
             accv,
             xs,
             vs,
             fs,
-            n,
+            beads,
             ..
         } = self;
-        let n = *n;
+        let n = *beads;
         // K1 = w0 (v0, a0)
         for j in 0..n {
             let (kx, kv) = (w0 * f.v[j], w0 * f.a[j]);
@@ -205,26 +213,26 @@ impl Rk4Contact {
     /// Window half-width before an event at `te`.
     fn w_before(&self, te: f64) -> f64 {
         match self.last_event {
-            Some(e) => self.d.min(0.5 * (te - e)),
-            None => self.d.min(te - self.t0),
+            Some(e) => self.window.min(0.5 * (te - e)),
+            None => self.window.min(te - self.start_time),
         }
     }
 
     /// Advance the frontier by one step (plain, post-window or pre-window).
     fn advance(&mut self, chain: &Chain, t_max: f64, counters: &mut Counters) {
-        let t = self.f.t;
+        let t = self.frontier.t;
         let mut out = self.take_state();
         // Post-window of the last event: its width is D, or half the gap to a pending event.
         let w_post = match (self.last_event, self.pending) {
-            (Some(e), Some((p, _, _))) => Some((e, self.d.min(0.5 * (p - e)))),
-            (Some(e), None) => Some((e, self.d)),
+            (Some(e), Some((p, _, _))) => Some((e, self.window.min(0.5 * (p - e)))),
+            (Some(e), None) => Some((e, self.window)),
             _ => None,
         };
         let mut landed = None;
         if let Some((e, w)) = w_post.filter(|&(e, w)| t < e + w * (1.0 - 1e-12)) {
             let s = (t - e).max(0.0).sqrt();
             let smax = w.sqrt();
-            let mut s1 = (grid_index(s / self.ds, false) + 1.0) * self.ds;
+            let mut s1 = (grid_index(s / self.s_step, false) + 1.0) * self.s_step;
             let mut t1 = e + s1 * s1;
             if s1 >= smax * (1.0 - 1e-12) {
                 s1 = smax;
@@ -246,12 +254,12 @@ impl Rk4Contact {
         } else if let Some((te, i, _)) = self.pending {
             let start = te - self.w_before(te);
             if t < start * (1.0 - 1e-15) - 1e-300 && t < start {
-                let t1 = (t + self.h).min(start).min(t_max);
+                let t1 = (t + self.step).min(start).min(t_max);
                 self.rk4(chain, t1 - t, (1.0, 1.0, 1.0), t1, &mut out, counters);
             } else {
                 // Pre-window: s = sqrt(te - t) decreasing to 0 on the grid k ds.
                 let s = (te - t).max(0.0).sqrt();
-                let mut s1 = (grid_index(s / self.ds, true) - 1.0) * self.ds;
+                let mut s1 = (grid_index(s / self.s_step, true) - 1.0) * self.s_step;
                 let mut t1 = te - s1 * s1;
                 if s1 <= 0.0 {
                     s1 = 0.0;
@@ -269,7 +277,7 @@ impl Rk4Contact {
                 );
             }
         } else {
-            let t1 = (t + self.h).min(t_max);
+            let t1 = (t + self.step).min(t_max);
             self.rk4(chain, t1 - t, (1.0, 1.0, 1.0), t1, &mut out, counters);
         }
         // Event detection on the step f -> out.
@@ -278,20 +286,20 @@ impl Rk4Contact {
         let stubborn = self.pending.filter(|p| p.2 >= 2).map(|p| p.1);
         let mut found: Option<(f64, usize)> = None;
         if landed.is_none() {
-            let h = out.t - self.f.t;
-            for c in 0..self.n - 1 {
+            let h = out.t - self.frontier.t;
+            for c in 0..self.beads - 1 {
                 if Some(c) == skip || Some(c) == stubborn {
                     continue;
                 }
-                let d0 = chain.overlap(&self.f.x, c);
+                let d0 = chain.overlap(&self.frontier.x, c);
                 let d1 = chain.overlap(&out.x, c);
                 // A contact starting the step within 1e-10 delta_max of zero (one just landed on,
                 // or two events at the same instant) changes sign within ~1e-10 of the collision
                 // time of the step start: treating that as no event costs (1e-10)^{5/2} relative.
-                if d0.abs() <= self.d_eps {
+                if d0.abs() <= self.at_event_overlap {
                     continue;
                 }
-                let rel = (self.f.v[c] - self.f.v[c + 1], out.v[c] - out.v[c + 1]);
+                let rel = (self.frontier.v[c] - self.frontier.v[c + 1], out.v[c] - out.v[c + 1]);
                 let th = if d0 > 0.0 && d1 <= 0.0 {
                     hermite::falling_zero(d0, rel.0, d1, rel.1, h)
                 } else if d0 < 0.0 && d1 > 0.0 {
@@ -299,7 +307,7 @@ impl Rk4Contact {
                 } else {
                     continue;
                 };
-                let te = self.f.t + th * h;
+                let te = self.frontier.t + th * h;
                 if found.is_none_or(|(b, _)| te < b) {
                     found = Some((te, c));
                 }
@@ -327,7 +335,7 @@ impl Rk4Contact {
             let dr = out.v[c] - out.v[c + 1];
             if k < 2 && dr != 0.0 && r != 0.0 {
                 let te_new = te - r / dr;
-                if (te_new - te).abs() > 1e-15 * te.abs().max(self.d) {
+                if (te_new - te).abs() > 1e-15 * te.abs().max(self.window) {
                     counters.rejected_steps += 1;
                     self.pool.push(out);
                     self.pending = Some((te_new, c, k + 1));
@@ -340,11 +348,11 @@ impl Rk4Contact {
             self.events += 1;
             self.skip = Some((c, 2));
         }
-        std::mem::swap(&mut self.f, &mut out);
+        std::mem::swap(&mut self.frontier, &mut out);
         self.queue.push_back(out);
         // `out` now holds the previous frontier; keep the new one in `f` and a copy queued.
         let back = self.queue.back_mut().expect("just pushed");
-        back.copy_from(&self.f);
+        back.copy_from(&self.frontier);
     }
 
     /// Restore the frontier to the latest kept state at or before `t_target`.
@@ -366,8 +374,8 @@ impl Rk4Contact {
             }
         }
         match self.queue.back() {
-            Some(s) => self.f.copy_from(s),
-            None => self.f.copy_from(&self.base),
+            Some(s) => self.frontier.copy_from(s),
+            None => self.frontier.copy_from(&self.base),
         }
     }
 }
@@ -393,15 +401,15 @@ impl Integrator for Rk4Contact {
 
     fn start(&mut self, chain: &Chain, state: &State) -> Result<(), RunError> {
         let n = chain.len();
-        self.n = n;
-        self.t0 = state.t;
+        self.beads = n;
+        self.start_time = state.t;
         let sc = CollisionScales::of(chain, state);
-        self.d = self.d_frac * sc.time();
-        self.d_eps = 1e-10 * sc.delta_max;
-        self.ds = self.h / self.d.sqrt();
-        self.f = state.clone();
+        self.window = self.window_fraction * sc.time();
+        self.at_event_overlap = 1e-10 * sc.delta_max;
+        self.s_step = self.step / self.window.sqrt();
+        self.frontier = state.clone();
         self.base = state.clone();
-        let cap = (2.0 * (self.d / self.h) + 64.0).min(1e6) as usize;
+        let cap = (2.0 * (self.window / self.step) + 64.0).min(1e6) as usize;
         self.queue = VecDeque::with_capacity(cap);
         self.pool = (0..cap).map(|_| State::zeros(n)).collect();
         self.xs = vec![0.0; n];
@@ -428,29 +436,29 @@ impl Integrator for Rk4Contact {
         t_max: f64,
         counters: &mut Counters,
     ) -> Result<(), RunError> {
-        if self.n != chain.len() {
+        if self.beads != chain.len() {
             self.start(chain, cur)?;
         }
-        let lookahead = self.d + 3.0 * self.h;
+        let lookahead = self.window + 3.0 * self.step;
         let mut guard = 0u64;
         loop {
             guard += 1;
             if guard > 50_000_000 {
                 return Err(RunError::Solver {
                     method: ENTRY.info.name.into(),
-                    time: self.f.t,
+                    time: self.frontier.t,
                     message: format!(
                         "no progress: frontier {:e}, pending {:?}, last event {:?}, queue {}",
-                        self.f.t,
+                        self.frontier.t,
                         self.pending,
                         self.last_event,
                         self.queue.len()
                     ),
                 });
             }
-            let done = self.f.t >= t_max && self.pending.is_none();
+            let done = self.frontier.t >= t_max && self.pending.is_none();
             if let Some(front) = self.queue.front() {
-                if done || front.t <= self.f.t - lookahead {
+                if done || front.t <= self.frontier.t - lookahead {
                     let s = self.queue.pop_front().expect("non-empty");
                     next.copy_from(&s);
                     self.base.copy_from(&s);
@@ -462,7 +470,7 @@ impl Integrator for Rk4Contact {
             if done {
                 return Err(RunError::Solver {
                     method: ENTRY.info.name.into(),
-                    time: self.f.t,
+                    time: self.frontier.t,
                     message: "stepped past t_max".into(),
                 });
             }

@@ -3,30 +3,18 @@
 /// Least-squares fit of `ln y = a + p ln x`: returns `(p, a, largest |residual|)`; NaN slope
 /// with fewer than two usable (finite, positive) points.
 pub fn loglog_fit(x: &[f64], y: &[f64]) -> (f64, f64, f64) {
-    let pts: Vec<(f64, f64)> = x
+    let (lx, ly): (Vec<f64>, Vec<f64>) = x
         .iter()
         .zip(y)
         .filter(|(x, y)| x.is_finite() && y.is_finite() && **x > 0.0 && **y > 0.0)
         .map(|(x, y)| (x.ln(), y.ln()))
-        .collect();
-    if pts.len() < 2 {
+        .unzip();
+    // Fewer than two points, or all at one x, fit no line.
+    if lx.len() < 2 || lx.iter().all(|&v| v == lx[0]) {
         return (f64::NAN, f64::NAN, f64::NAN);
     }
-    let n = pts.len() as f64;
-    let mx = pts.iter().map(|p| p.0).sum::<f64>() / n;
-    let my = pts.iter().map(|p| p.1).sum::<f64>() / n;
-    let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
-    let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-    if sxx == 0.0 {
-        return (f64::NAN, f64::NAN, f64::NAN);
-    }
-    let p = sxy / sxx;
-    let a = my - p * mx;
-    let r = pts
-        .iter()
-        .map(|q| (q.1 - a - p * q.0).abs())
-        .fold(0.0, f64::max);
-    (p, a, r)
+    let l = crate::numerics::fit::fit_line(&lx, &ly);
+    (l.slope, l.intercept, l.largest_residual)
 }
 
 /// Slope of `ln y` against `ln x` (the observed order when x = dt and y = error).

@@ -9,7 +9,7 @@ use crate::reproduce::Claim;
 
 /// Relative loss of heavy-bead amplitude per 100 beads between beads a and b.
 pub fn loss_per_100(r: &RunResult, (a, b): (usize, usize)) -> f64 {
-    1.0 - (r.v(b) / r.v(a)).powf(100.0 / (b - a) as f64)
+    crate::measure::arrival_loss_per(r, a, b, 100.0)
 }
 
 /// Width of the leading pulse in beads, measured where it is smooth: in time at one bead.

@@ -2,6 +2,7 @@
 //! leaves behind ([`RunResult`]).
 
 use crate::config::Config;
+use crate::measure;
 use crate::observe::peaks::Peak;
 use crate::observe::profiles::{Snapshot, Trigger};
 use crate::observe::series::Series as TimeSeries;
@@ -214,26 +215,42 @@ pub struct RunResult {
     pub series: Option<TimeSeries>,
 }
 
+/// A reproduction's run is read through the measurement vocabulary like any other run.
+impl crate::measure::PeakRecord for RunResult {
+    fn bead_count(&self) -> usize {
+        self.beads
+    }
+    fn first_peak(&self, j: usize) -> Option<Peak> {
+        j.checked_sub(1).and_then(|i| self.first.get(i).copied().flatten())
+    }
+    fn largest_peak(&self, j: usize) -> Option<Peak> {
+        j.checked_sub(1)
+            .and_then(|i| self.largest.get(i).copied().flatten())
+    }
+}
+
+/// Short names for the quantities the claims and figures read most (definitions in
+/// [`crate::measure`]).
 impl RunResult {
     /// Arrival (first-peak) time of bead `j`, s; NaN if none.
     pub fn t(&self, j: usize) -> f64 {
-        self.first[j - 1].map_or(f64::NAN, |p| p.time)
+        measure::arrival_time(self, j)
     }
-    /// Amplitude (first-peak velocity) of bead `j`, m/s.
+    /// Amplitude (first-peak velocity) of bead `j`, m/s; NaN if none.
     pub fn v(&self, j: usize) -> f64 {
-        self.first[j - 1].map_or(f64::NAN, |p| p.velocity)
+        measure::arrival_velocity(self, j)
     }
     /// Time of the largest velocity maximum of bead `j`, s.
     pub fn t_largest(&self, j: usize) -> f64 {
-        self.largest[j - 1].map_or(f64::NAN, |p| p.time)
+        measure::largest_time(self, j)
     }
     /// Velocity of the largest velocity maximum of bead `j`, m/s.
     pub fn v_largest(&self, j: usize) -> f64 {
-        self.largest[j - 1].map_or(f64::NAN, |p| p.velocity)
+        measure::largest_velocity(self, j)
     }
-    /// Pulse speed across pair (j, j+1), m/s: 2R / (t_{j+1} - t_j).
+    /// Pulse speed across pair (j, j+1) of beads of radius `radius`, m/s: 2R / (t_{j+1} - t_j).
     pub fn speed(&self, j: usize, radius: f64) -> f64 {
-        2.0 * radius / (self.t(j + 1) - self.t(j))
+        measure::pair_speed(self, j, 2.0 * radius)
     }
     /// The snapshot taken when the leading peak reached bead `j`.
     pub fn snapshot(&self, j: usize) -> Option<&Snapshot> {
@@ -241,12 +258,10 @@ impl RunResult {
             .iter()
             .find(|s| s.trigger == Trigger::PeakAtBead(j))
     }
-    /// The bead the leading peak had reached at time `t` (largest j with t_j <= t).
+    /// The bead the leading peak had reached at time `t` (largest j with t_j <= t; 0 before
+    /// bead 1).
     pub fn front_at(&self, t: f64) -> usize {
-        (1..=self.beads)
-            .rev()
-            .find(|&j| self.t(j) <= t)
-            .unwrap_or(0)
+        measure::front_at(self, t)
     }
 }
 
