@@ -13,6 +13,7 @@
 //! - [`resolve`]: checking every value and building what a run needs ([`Resolved`]).
 
 pub mod chain;
+mod dissipation;
 pub mod keys;
 pub mod load;
 pub mod resolve;
@@ -69,6 +70,28 @@ pub struct ChainConfig {
     pub left_wall: bool,
     /// Rigid wall right of bead N (`chain.right_wall`).
     pub right_wall: bool,
+    /// Damped contacts (`chain.dissipation` and its keys; all absent: elastic).
+    pub dissipation: DissipationConfig,
+}
+
+/// The damping keys of `[chain]` (docs/dissipation.md). Every one is optional and left out
+/// of `config.toml` and `summary.json` when absent, so an elastic config reads and writes
+/// exactly as before.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct DissipationConfig {
+    /// `"none"`, `"viscoelastic"` or `"dashpot"` (`chain.dissipation`).
+    pub model: Option<String>,
+    /// Dissipative constant A of viscoelastic Hertz, s (`chain.dissipative_constant`).
+    pub dissipative_constant: Option<f64>,
+    /// The viscous constants `[eta1, eta2]`, Pa s, that give A (`chain.viscous_constants`).
+    pub viscous_constants: Option<Vec<f64>>,
+    /// Dashpot coefficient c, N s/m (`chain.dashpot_coefficient`).
+    pub dashpot_coefficient: Option<f64>,
+    /// One coefficient per contact, A (s) or c (N s/m), explicit chains
+    /// (`chain.damping_coefficients`).
+    pub damping_coefficients: Option<Vec<f64>>,
+    /// `"force"` (clipped at zero, default) or `"overlap"` (`chain.contact_end`).
+    pub contact_end: Option<String>,
 }
 
 /// `[initial]`: initial velocities (displacements start at zero).
@@ -176,6 +199,7 @@ impl Config {
                 precompression: 0.0,
                 left_wall: false,
                 right_wall: false,
+                dissipation: DissipationConfig::default(),
             },
             initial: InitialConfig {
                 striker_velocity: 0.0,

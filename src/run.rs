@@ -140,6 +140,16 @@ pub fn run_with_observers(
     progress: Option<&dyn Fn(f64)>,
 ) -> Result<RunOutput, RunError> {
     let n = chain.len();
+    if chain.is_damped() && !method.info().velocity_forces {
+        return Err(RunError::Solver {
+            method: method.info().name.into(),
+            time: initial.t,
+            message: format!(
+                "cannot run velocity-dependent (damped) contact forces; methods that can: {}",
+                crate::integrators::velocity_force_methods().join(", ")
+            ),
+        });
+    }
     let wall = Instant::now();
     let max_speed = initial.v.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let t_max = match (stop.end_time, stop.peak_passed_bead) {

@@ -4,7 +4,7 @@ use crate::chain::Chain;
 
 /// Displacements, velocities and accelerations of every bead at time `t`.
 ///
-/// `a` is always `chain.accelerations(x)`: every method leaves it valid at the end of a step,
+/// `a` is always `chain.accelerations(x)` (`chain.accelerations_xv(x, v)` on a damped chain): every method leaves it valid at the end of a step,
 /// so observers can interpolate between steps with cubic Hermite polynomials.
 #[derive(Debug, Clone, PartialEq)]
 pub struct State {
@@ -25,7 +25,8 @@ impl State {
         assert_eq!(v.len(), n);
         let x = vec![0.0; n];
         let mut a = vec![0.0; n];
-        chain.accelerations(&x, &mut a);
+        // a(x, v): the elastic kernel itself unless the contacts are damped.
+        chain.accelerations_xv(&x, &v, &mut a);
         State { t: 0.0, x, v, a }
     }
 

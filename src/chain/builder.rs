@@ -1,5 +1,6 @@
 //! Builders for the chains of the paper and of the validation suite.
 
+use super::law::{ContactEnd, Damping, DampingModel};
 use super::material::{hertz_stiffness, wall_stiffness, Material};
 use super::{Chain, ContactLaw, Wall};
 use crate::error::{ConfigErrors, InvalidValue};
@@ -32,6 +33,20 @@ pub struct ChainBuilder {
     pub left_wall: bool,
     /// Whether a rigid wall touches bead N from the right.
     pub right_wall: bool,
+    /// Damping of the contacts (`None`: elastic), see [`ChainBuilder::damping`].
+    pub damping: Option<DampingSpec>,
+}
+
+/// The damping asked of a chain: model, end-of-contact rule and coefficients, one for every
+/// contact or one for all (walls take the first / last one).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DampingSpec {
+    /// The model.
+    pub model: DampingModel,
+    /// The end-of-contact rule.
+    pub end: ContactEnd,
+    /// `A` (s) or `c` (N s/m): one value for every contact, or `N - 1` values.
+    pub coefficients: Vec<f64>,
 }
 
 /// Mass of a sphere of radius `r` and density `rho`, kg.
@@ -50,6 +65,7 @@ impl ChainBuilder {
             precompression: 0.0,
             left_wall: false,
             right_wall: false,
+            damping: None,
         }
     }
 
@@ -124,6 +140,58 @@ impl ChainBuilder {
         self
     }
 
+    /// Damp the contacts: `model` with coefficients `coefficients` (one for all contacts, or
+    /// one per contact) and the end-of-contact rule `end`. All coefficients zero is the
+    /// elastic chain itself (no damping is stored: the undamped limit runs the elastic code).
+    pub fn damping(mut self, model: DampingModel, end: ContactEnd, coefficients: Vec<f64>) -> Self {
+        self.damping = Some(DampingSpec {
+            model,
+            end,
+            coefficients,
+        });
+        self
+    }
+
+    fn check_damping(&self, e: &mut Vec<InvalidValue>) {
+        let Some(d) = &self.damping else { return };
+        let n = self.mass.len();
+        let (key, unit) = match d.model {
+            DampingModel::Viscoelastic => ("chain.dissipative_constant", "s"),
+            DampingModel::Dashpot => ("chain.dashpot_coefficient", "N s/m"),
+        };
+        if d.coefficients.len() != 1 && d.coefficients.len() + 1 != n {
+            e.push(InvalidValue::new(
+                "chain.damping_coefficients",
+                format!("{} values", d.coefficients.len()),
+                format!("one per contact ({})", n.saturating_sub(1)),
+            ));
+        }
+        for (i, &c) in d.coefficients.iter().enumerate() {
+            if !(c.is_finite() && c >= 0.0) {
+                let key = if d.coefficients.len() == 1 {
+                    key.to_string()
+                } else {
+                    format!("chain.damping_coefficients[{}]", i + 1)
+                };
+                e.push(InvalidValue::new(
+                    key,
+                    crate::error::num(c),
+                    format!("must be finite and >= 0 ({unit})"),
+                ));
+            }
+        }
+        if d.model == DampingModel::Viscoelastic && self.exponent != 1.5 {
+            e.push(InvalidValue::new(
+                "chain.dissipation",
+                "\"viscoelastic\"",
+                format!(
+                    "viscoelastic damping is derived for Hertz contacts only (chain.contact_exponent = 1.5, is {}); use \"dashpot\" for other exponents",
+                    self.exponent
+                ),
+            ));
+        }
+    }
+
     fn check(&self) -> Vec<InvalidValue> {
         let mut e = Vec::new();
         let n = self.mass.len();
@@ -185,6 +253,7 @@ impl ChainBuilder {
                 "must be finite and >= 0 (static force, N)",
             ));
         }
+        self.check_damping(&mut e);
         e
     }
 
@@ -223,7 +292,23 @@ impl ChainBuilder {
                 rest_overlap: rest(k),
             }
         };
+        let damping = self.damping.as_ref().and_then(|d| {
+            let per: Vec<f64> = if d.coefficients.len() == 1 {
+                vec![d.coefficients[0]; n - 1]
+            } else {
+                d.coefficients.clone()
+            };
+            // The undamped limit is the elastic chain: no damping stored at all.
+            per.iter().any(|&c| c != 0.0).then(|| Damping {
+                model: d.model,
+                end: d.end,
+                left_wall: per[0],
+                right_wall: per[n - 2],
+                coefficient: per,
+            })
+        });
         Ok(Chain {
+            damping,
             inv_mass: self.mass.iter().map(|m| 1.0 / m).collect(),
             left_wall: self.left_wall.then(|| wall(0)),
             right_wall: self.right_wall.then(|| wall(n - 1)),

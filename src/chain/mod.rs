@@ -15,6 +15,7 @@
 //! file a user reads or writes.
 
 mod builder;
+mod damped;
 mod energy;
 pub use energy::combine_lanes;
 pub mod forces;
@@ -22,7 +23,7 @@ mod jacobian;
 pub mod law;
 pub mod material;
 
-pub use builder::{sphere_mass as builder_sphere_mass, ChainBuilder, Segment};
+pub use builder::{sphere_mass as builder_sphere_mass, ChainBuilder, DampingSpec, Segment};
 pub use jacobian::Tridiagonal;
 pub use law::ContactLaw;
 pub use material::Material;
@@ -48,6 +49,9 @@ pub struct Chain {
     pub left_wall: Option<Wall>,
     /// Rigid wall at the right (after bead N), if any.
     pub right_wall: Option<Wall>,
+    /// Velocity-dependent damping of the contacts, if any (`None`: elastic contacts, the
+    /// elastic kernels; docs/dissipation.md).
+    pub damping: Option<law::Damping>,
 }
 
 /// A rigid flat wall touching an end bead, with the same contact law as the chain.

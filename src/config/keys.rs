@@ -177,6 +177,29 @@ macro_rules! key {
     };
 }
 
+/// An optional `[chain]` damping key (`chain.dissipation.$f`): left out of the output when
+/// absent, so that elastic configs are written exactly as before.
+macro_rules! damping_key {
+    ($name:literal, $f:ident, doc: $doc:literal, unit: $unit:literal, allowed: $allowed:literal,
+     check: $check:expr) => {
+        Key {
+            section: "chain",
+            name: $name,
+            kinds: &[],
+            doc: $doc,
+            unit: $unit,
+            default: DefaultValue::None,
+            allowed: $allowed,
+            check: $check,
+            set: |c, v| put(&mut c.chain.dissipation.$f, v),
+            get: |c| match &c.chain.dissipation.$f {
+                None => Got::Absent,
+                Some(x) => got(x),
+            },
+        }
+    };
+}
+
 /// A `[chain]` key that only the kinds matching `$pat` use; `$f` is the variant's field.
 macro_rules! kind_key {
     ($name:literal, [$($kind:literal),+], $pat:pat => $f:ident, doc: $doc:literal, unit: $unit:literal,
@@ -265,6 +288,24 @@ pub static KEYS: &[Key] = &[
     kind_key!("poisson_ratios", ["explicit"], Explicit { poisson_ratios, .. } => poisson_ratios,
         doc: "Poisson ratio of every bead (default: poisson_ratio)",
         unit: "", default: DefaultValue::None, allowed: "a list of numbers in (-1, 0.5), one per bead", check: Elsewhere),
+    damping_key!("dissipation", model,
+        doc: "damped contacts: \"viscoelastic\" (F = k (d^{3/2} + (3/2) A d^{1/2} d'), Hertz only) or \"dashpot\" (F = k d^n + c d'); absent or \"none\": elastic",
+        unit: "", allowed: "\"none\", \"viscoelastic\" or \"dashpot\"", check: Elsewhere),
+    damping_key!("dissipative_constant", dissipative_constant,
+        doc: "dissipative constant A of viscoelastic Hertz contacts (0: elastic)",
+        unit: "s", allowed: "a number >= 0 (s)", check: Elsewhere),
+    damping_key!("viscous_constants", viscous_constants,
+        doc: "the viscous constants [eta1, eta2] that give A (Brilliantov et al. 1996), instead of dissipative_constant",
+        unit: "Pa s", allowed: "a list of two numbers >= 0 (Pa s)", check: Elsewhere),
+    damping_key!("dashpot_coefficient", dashpot_coefficient,
+        doc: "coefficient c of the linear dashpot (0: elastic)",
+        unit: "N s/m", allowed: "a number >= 0 (N s/m)", check: Elsewhere),
+    damping_key!("damping_coefficients", damping_coefficients,
+        doc: "explicit chains: one damping coefficient per contact (A in s or c in N s/m), instead of the scalar",
+        unit: "", allowed: "a list of numbers >= 0, one per contact", check: Elsewhere),
+    damping_key!("contact_end", contact_end,
+        doc: "end of a damped contact: \"force\" (force clipped at zero, beads part when it vanishes; default) or \"overlap\" (tensile until the overlap vanishes)",
+        unit: "", allowed: "\"force\" or \"overlap\"", check: Elsewhere),
     key!("initial", "striker_velocity", initial.striker_velocity, doc: "velocity of bead 1, all others at rest",
         unit: "m/s", default: DefaultValue::Float(1.0), allowed: "a non-zero number (m/s)", check: Elsewhere),
     key!("initial", "velocities", initial.velocities, doc: "velocity of every bead (overrides striker_velocity)",
@@ -475,6 +516,9 @@ mod tests {
             ("chain", "kind") => "\"uniform\"",
             ("integrator", "method") => "\"rk4\"",
             ("chain", "first_segment") => "\"heavy\"",
+            ("chain", "dissipation") => "\"dashpot\"",
+            ("chain", "contact_end") => "\"overlap\"",
+            ("chain", "viscous_constants" | "damping_coefficients") => "[1.0, 2.0]",
             ("chain", "left_wall" | "right_wall") => "true",
             ("chain", "beads" | "interface")
             | ("stop", "peak_passed_bead")
@@ -603,6 +647,11 @@ mod tests {
     fn json_names_every_key_of_the_kind() {
         let v = serde_json::to_value(Config::default()).unwrap();
         for k in KEYS {
+            if k.section == "chain" && k.default == DefaultValue::None && k.kinds.is_empty() {
+                // The damping keys: left out when absent (elastic configs unchanged).
+                assert!(v["chain"].get(k.name).is_none(), "{}", k.dotted());
+                continue;
+            }
             let present = v[k.section].get(k.name).is_some();
             assert_eq!(
                 present,

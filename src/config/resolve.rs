@@ -68,6 +68,11 @@ impl Config {
                 "required with observe.series_beads (s, > 0)",
             ));
         }
+        if let (Some(c), Some(m)) = (&chain, method) {
+            if let Err(x) = integrators::check_velocity_forces(m, c) {
+                e.push(x);
+            }
+        }
         if let Some(c) = &chain {
             self.check_static_overlap(c, &mut e);
             if let Some(dt) = ob.series_interval.filter(|d| d.is_finite() && *d > 0.0) {
@@ -346,6 +351,10 @@ impl Config {
             .exponent(c.contact_exponent)
             .precompression(c.precompression)
             .walls(c.left_wall, c.right_wall);
+        let b = match self.damping_spec(n, e) {
+            Some(d) => b.damping(d.model, d.end, d.coefficients),
+            None => b,
+        };
         match b.build() {
             Ok(ch) => Some(ch),
             Err(ConfigErrors(list)) => {

@@ -248,7 +248,8 @@ impl FixedScheme for RkScheme {
             }
             combine(&mut next.x[..hi], x0, tx.get());
             combine(&mut vs_rest[0][..hi], v0, tv.get());
-            chain.accelerations_prefix(&next.x, &mut self.fs[i], hi);
+            // a(X_i, V_i): the elastic kernel itself unless the contacts are damped.
+            chain.accelerations_xv_prefix(&next.x, &vs_rest[0], &mut self.fs[i], hi);
         }
         let b = &self.tab.b;
         let (mut tx, mut tv) = (Terms::new(), Terms::new());
@@ -263,7 +264,7 @@ impl FixedScheme for RkScheme {
         }
         combine(&mut next.x[..hi], x0, tx.get());
         combine(&mut next.v[..hi], v0, tv.get());
-        chain.accelerations_prefix(&next.x, &mut next.a, hi);
+        chain.accelerations_xv_prefix(&next.x, &next.v, &mut next.a, hi);
         if self.skip_inactive {
             region.grow(&next.x, &next.v, &next.a, hi);
         }

@@ -21,6 +21,7 @@ pub mod embedded;
 pub mod fixed_step;
 pub mod scales;
 pub mod splitting;
+pub mod velocity_kick;
 
 pub use clock::StepClock;
 pub use fixed_step::{FixedScheme, FixedStep};
@@ -81,6 +82,12 @@ pub struct MethodInfo {
     /// fields they had (`adaptive` carries the same meaning as before).
     #[serde(skip)]
     pub step_control: StepControl,
+    /// Derived: whether the method runs velocity-dependent forces `a(x, v)` (damped
+    /// contacts), decided per family of [`Scheme`] (docs/dissipation.md §4): explicit
+    /// Runge-Kutta methods on `(x, v)` and splittings (with the trapezoidal velocity kick of
+    /// [`velocity_kick`]) do; Nyström methods (`x'' = a(x)` only), the embedded pairs (whose
+    /// engine keeps no stage velocities) and the opaque ones do not, and refuse a damped chain.
+    pub velocity_forces: bool,
 }
 
 impl MethodInfo {
@@ -97,6 +104,7 @@ impl MethodInfo {
         implicit: false,
         evals_per_step: 0,
         step_control: StepControl::Fixed,
+        velocity_forces: false,
     };
 }
 
@@ -199,6 +207,42 @@ impl Scheme {
     }
 }
 
+impl Scheme {
+    /// Whether a method of this family runs velocity-dependent forces (docs/dissipation.md
+    /// §4): an explicit RK method evaluates `a(X_i, V_i)` at its stage velocities, a
+    /// splitting kicks with the trapezoidal velocity kick ([`velocity_kick`]); a Nyström
+    /// tableau is derived for `x'' = a(x)` (its stages carry no velocities), the embedded
+    /// pairs' engine stores stage accelerations only, and an opaque method does not say.
+    pub const fn velocity_forces(&self) -> bool {
+        matches!(self, Scheme::Splitting(_) | Scheme::RungeKutta(_))
+    }
+}
+
+/// The names of the registered methods that run velocity-dependent (damped) forces.
+pub fn velocity_force_methods() -> Vec<&'static str> {
+    METHODS
+        .iter()
+        .filter(|m| m.info.velocity_forces)
+        .map(|m| m.info.name)
+        .collect()
+}
+
+/// Refuse a damped chain for a method that cannot run velocity-dependent forces: the error
+/// names the methods that can (`integrator.method`, exit 2 like every config error).
+pub fn check_velocity_forces(entry: &MethodEntry, chain: &Chain) -> Result<(), InvalidValue> {
+    if !chain.is_damped() || entry.info.velocity_forces {
+        return Ok(());
+    }
+    Err(InvalidValue::new(
+        "integrator.method",
+        format!("\"{}\"", entry.info.name),
+        format!(
+            "cannot run velocity-dependent (damped) contact forces (chain.dissipation); methods that can: {}",
+            velocity_force_methods().join(", ")
+        ),
+    ))
+}
+
 /// A registered method: its description, its constructor and its coefficient table.
 pub struct MethodEntry {
     /// What the method is (derived fields filled in when read from [`METHODS`]).
@@ -233,6 +277,7 @@ impl MethodEntry {
         if let Scheme::EmbeddedPair(pair) = self.scheme {
             info.order = pair().order;
         }
+        info.velocity_forces = self.scheme.velocity_forces();
         MethodEntry {
             info,
             make: self.make,

@@ -136,6 +136,8 @@ pub struct SplittingScheme {
     skip_inactive: bool,
     /// Contact forces of one block.
     forces: Vec<f64>,
+    /// Scratch of the damped (velocity-dependent) step.
+    damped: super::velocity_kick::DampedScratch,
 }
 
 impl SplittingMethod {
@@ -161,6 +163,7 @@ impl SplittingMethod {
                 level,
                 skip_inactive,
                 forces: vec![0.0; BLOCK + 1],
+                damped: Default::default(),
             },
         )
     }
@@ -172,6 +175,10 @@ impl SplittingMethod {
 }
 
 impl FixedScheme for SplittingScheme {
+    fn prepare(&mut self, n: usize) {
+        self.damped.ensure(n);
+    }
+
     fn tracks_active(&self) -> bool {
         self.skip_inactive
     }
@@ -187,6 +194,20 @@ impl FixedScheme for SplittingScheme {
         let (kicks, drifts) = (&self.table.kicks, &self.table.drifts);
         let s = drifts.len();
         let n = chain.len();
+        if chain.is_damped() {
+            // Velocity-dependent forces: trapezoidal kicks over every bead.
+            region.prepare(next, n);
+            (region.active, region.quiet) = (n, 0);
+            return super::velocity_kick::damped_splitting_step(
+                chain,
+                kicks,
+                drifts,
+                h,
+                cur,
+                next,
+                &mut self.damped,
+            );
+        }
         let full = !self.skip_inactive;
         // Beads beyond the active region are zero in `cur` and stay zero under K(b_0) D(a_0).
         let hi0 = if full { n } else { region.active };

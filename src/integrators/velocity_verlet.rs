@@ -64,7 +64,8 @@ pub struct VerletScheme {
     path: Path,
     /// Contact forces of one block (kept here: zeroing a stack array every step costs more
     /// than the step itself when the active region is small).
-    forces: Vec<f64>,
+    forces: Vec<f64>,    /// Scratch of the damped (velocity-dependent) step.
+    damped: super::velocity_kick::DampedScratch,
 }
 
 impl VelocityVerlet {
@@ -81,6 +82,7 @@ impl VelocityVerlet {
             VerletScheme {
                 path,
                 forces: vec![0.0; BLOCK + 1],
+                damped: Default::default(),
             },
         )
     }
@@ -92,6 +94,10 @@ impl VelocityVerlet {
 }
 
 impl FixedScheme for VerletScheme {
+    fn prepare(&mut self, n: usize) {
+        self.damped.ensure(n);
+    }
+
     fn tracks_active(&self) -> bool {
         matches!(self.path, Path::Fused(_))
     }
@@ -105,6 +111,21 @@ impl FixedScheme for VerletScheme {
         region: &mut ActiveRegion,
     ) -> u64 {
         let n = chain.len();
+        if chain.is_damped() {
+            // Velocity-dependent forces: trapezoidal half kicks (velocity_kick.rs).
+            region.prepare(next, n);
+            (region.active, region.quiet) = (n, 0);
+            // The table of `table()`: half kick, drift, half kick.
+            return super::velocity_kick::damped_splitting_step(
+                chain,
+                &[0.5, 0.5],
+                &[1.0],
+                h,
+                cur,
+                next,
+                &mut self.damped,
+            );
+        }
         match self.path {
             Path::Plain => plain_step(chain, h, cur, next),
             Path::FusedFull(level) => {

@@ -43,8 +43,17 @@ pub struct InvariantSummary {
     /// Value at the last sample.
     #[serde(rename = "final")]
     pub final_: f64,
-    /// Largest relative error over the samples.
+    /// Largest relative error over the samples. On a damped chain, of the energy balance
+    /// `K + U + D` against the initial energy (`D` the dissipated energy).
     pub max_relative_error: f64,
+    /// Energy dissipated by the damped contacts up to the last sample, J (damped chains only;
+    /// `initial` and `final` are then the mechanical energy `K + U`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dissipated: Option<f64>,
+    /// The same per contact, J: the left wall first, then contact j (beads j, j+1) at entry
+    /// j, the right wall last (`N + 1` entries; damped chains only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dissipated_per_contact: Option<Vec<f64>>,
 }
 
 /// Energy and momentum observer, with the run's health checks.
@@ -62,6 +71,62 @@ pub struct Invariants {
     pub energy: InvariantSummary,
     /// Momentum summary.
     pub momentum: InvariantSummary,
+    /// The dissipated energy of a damped chain (`None` for an elastic one).
+    dissipation: Option<Dissipated>,
+}
+
+/// The work of the damping forces, accumulated every step by Simpson's rule on the step's
+/// cubic Hermite interpolant (docs/dissipation.md §3): `D += h/6 (P0 + 4 P_mid + P1)` per
+/// contact, with the power `P = (F - F_el) d'` at the step's ends and at its midpoint
+/// `x_mid = (x0 + x1)/2 + h (v0 - v1)/8`, `v_mid = (v0 + v1)/2 + h (a0 - a1)/8`. Fourth order
+/// where the power is smooth, so the balance `K + U + D - E0` measures the method's error,
+/// not the quadrature's (the power has kinks where a contact opens or its force is clipped;
+/// their cost is O(h^2) per event).
+#[derive(Debug, Clone)]
+struct Dissipated {
+    per_contact: Vec<f64>,
+    total: f64,
+    p_start: Vec<f64>,
+    p_mid: Vec<f64>,
+    p_end: Vec<f64>,
+    x_mid: Vec<f64>,
+    v_mid: Vec<f64>,
+}
+
+impl Dissipated {
+    fn new(chain: &Chain, s: &State) -> Self {
+        let n = chain.len();
+        let mut d = Dissipated {
+            per_contact: vec![0.0; n + 1],
+            total: 0.0,
+            p_start: vec![0.0; n + 1],
+            p_mid: vec![0.0; n + 1],
+            p_end: vec![0.0; n + 1],
+            x_mid: vec![0.0; n],
+            v_mid: vec![0.0; n],
+        };
+        chain.dissipation_powers(&s.x, &s.v, &mut d.p_start);
+        d
+    }
+
+    fn step(&mut self, chain: &Chain, prev: &State, cur: &State) {
+        let h = cur.t - prev.t;
+        let q = 0.125 * h;
+        for i in 0..chain.len() {
+            self.x_mid[i] = 0.5 * (prev.x[i] + cur.x[i]) + q * (prev.v[i] - cur.v[i]);
+            self.v_mid[i] = 0.5 * (prev.v[i] + cur.v[i]) + q * (prev.a[i] - cur.a[i]);
+        }
+        chain.dissipation_powers(&self.x_mid, &self.v_mid, &mut self.p_mid);
+        chain.dissipation_powers(&cur.x, &cur.v, &mut self.p_end);
+        let w = h / 6.0;
+        let mut total = 0.0;
+        for j in 0..self.per_contact.len() {
+            self.per_contact[j] += w * (self.p_start[j] + 4.0 * self.p_mid[j] + self.p_end[j]);
+            total += self.per_contact[j];
+        }
+        self.total = total;
+        std::mem::swap(&mut self.p_start, &mut self.p_end);
+    }
 }
 
 /// Registration: invariants and health checks are part of every run.
@@ -76,6 +141,8 @@ impl Invariants {
             initial: 0.0,
             final_: 0.0,
             max_relative_error: 0.0,
+            dissipated: None,
+            dissipated_per_contact: None,
         };
         Invariants {
             every: every.max(1),
@@ -85,6 +152,7 @@ impl Invariants {
             momentum_scale: 1.0,
             energy: z.clone(),
             momentum: z,
+            dissipation: None,
         }
     }
 
@@ -102,6 +170,15 @@ impl Invariants {
         self.energy.final_ = self.initial_energy;
         self.momentum.initial = self.initial_momentum;
         self.momentum.final_ = self.initial_momentum;
+        if chain.is_damped() {
+            self.dissipation = Some(Dissipated::new(chain, s));
+            self.energy.dissipated = Some(0.0);
+        }
+    }
+
+    /// The energy dissipated so far, J (zero on an elastic chain).
+    pub fn dissipated(&self) -> f64 {
+        self.dissipation.as_ref().map_or(0.0, |d| d.total)
     }
 
     /// Sample the invariants and check the state; `step` is the accepted-step count.
@@ -117,10 +194,18 @@ impl Invariants {
         check_state(chain, s, step, &self.limits, a)?;
         let e = chain.energy_prefix(&s.x, &s.v, a);
         let p = chain.momentum(&s.v[..a]);
+        // The balance K + U + D on a damped chain (D = 0 and `e` itself when elastic).
+        let balance = match &self.dissipation {
+            None => e,
+            Some(d) => {
+                self.energy.dissipated = Some(d.total);
+                e + d.total
+            }
+        };
         let de = if self.initial_energy != 0.0 {
-            ((e - self.initial_energy) / self.initial_energy).abs()
+            ((balance - self.initial_energy) / self.initial_energy).abs()
         } else {
-            (e - self.initial_energy).abs()
+            (balance - self.initial_energy).abs()
         };
         let dp = ((p - self.initial_momentum) / self.momentum_scale).abs();
         self.energy.final_ = e;
@@ -151,6 +236,9 @@ impl Observer for Invariants {
     /// an interpolant, not a state of the method).
     #[inline]
     fn observe(&mut self, chain: &Chain, view: &StepView) -> Result<(), RunError> {
+        if let Some(d) = &mut self.dissipation {
+            d.step(chain, view.prev, view.cur);
+        }
         if view.step.is_multiple_of(self.every) && !view.interpolated {
             self.sample(chain, view.cur, view.step, view.active)?;
         }
@@ -159,6 +247,9 @@ impl Observer for Invariants {
 
     /// A last sample of the whole chain.
     fn finish(&mut self, chain: &Chain, s: &State, steps: u64) -> Result<(), RunError> {
+        if let Some(d) = &self.dissipation {
+            self.energy.dissipated_per_contact = Some(d.per_contact.clone());
+        }
         self.sample(chain, s, steps, s.v.len())
     }
 }

@@ -214,5 +214,9 @@ pub fn truncate(chain: &Chain, n: usize) -> Chain {
         precompression: chain.precompression,
         left_wall: chain.left_wall,
         right_wall: None,
+        damping: chain.damping.as_ref().map(|d| crate::chain::law::Damping {
+            coefficient: d.coefficient[..n - 1].to_vec(),
+            ..d.clone()
+        }),
     }
 }

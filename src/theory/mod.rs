@@ -8,11 +8,18 @@
 //! - [`bca`]: the binary-collision approximation of Lindenberg and co-workers.
 //! - [`nesterenko`]: Nesterenko's long-wave solitary wave and the constants of the exact
 //!   discrete wave.
+//! - [`restitution`]: the coefficient of restitution of damped collisions (the series of
+//!   Ramírez et al. for viscoelastic Hertz, the damped oscillator for a linear dashpot), and
+//!   [`restitution_reference`], granchain's own converged solution of the scaled collision
+//!   where the series fails (one scalar ODE with its own stepper: the one exception to
+//!   "nothing here integrates").
 
 #![warn(missing_docs)]
 
 pub mod bca;
 pub mod nesterenko;
+pub mod restitution;
+pub mod restitution_reference;
 pub mod two_body;
 
 /// Natural time of a Hertz chain, `T0 = (m/k)^{2/5} v^{-1/5}` (docs/model.md): every time of

@@ -11,19 +11,24 @@
 //! Code outside the loops (the Jacobian, single contacts) calls the same methods through
 //! [`ContactLaw`].
 //!
-//! # Velocity-dependent (dissipative) laws
+//! # Velocity-dependent (dissipative) contacts
 //!
-//! The laws here depend on the overlap only. A dissipative law (Kuwabara & Kono, Jpn. J.
-//! Appl. Phys. 26, 1230 (1987); Brilliantov et al., Phys. Rev. E 53, 5382 (1996)) also needs
-//! the overlap rate `d' = v_i - v_{i+1}`. The intended extension: a second trait
-//! `DissipativeLaw: Law` with `force_rate(self, k, d, d_rate) -> f64` (the elastic `force` plus
-//! the damping term, zero for an open contact) and `tangent_rate(self, k, d, d_rate)` for the
-//! `dF/dv` block of the Jacobian; kernels that have the velocities at hand (the fused
-//! velocity-Verlet and kick-drift steps, the Runge-Kutta stages) pass `d_rate`, and the
-//! potential stays that of the elastic part (the energy then decays instead of being
-//! conserved). The force function itself then takes the velocities too (a sibling of
-//! `Chain::accelerations(x, a)` with `v`), and the law's registry line would mark it
-//! dissipative so that `ContactLaw::run` only pairs it with kernels that take velocities.
+//! Damping is not a law of its own but a [`Damping`] the chain carries on top of its elastic
+//! law ([`damping`]): a model ([`Viscoelastic`], Kuwabara & Kono, Jpn. J. Appl. Phys. 26, 1230
+//! (1987), Brilliantov et al., Phys. Rev. E 53, 5382 (1996); [`Dashpot`]), an end-of-contact
+//! rule and one coefficient per contact. The elastic kernels above never see it: a chain
+//! without damping runs exactly the code it always ran (fused and hand-written kernels
+//! included), and a damped chain takes the generic velocity-dependent path of
+//! `Chain::accelerations_xv` (`src/chain/damped.rs`), compiled per law through the same
+//! [`Kernel`] dispatch. docs/dissipation.md has the physics and the numerics.
+
+mod damping;
+mod dashpot;
+mod viscoelastic;
+
+pub use damping::{contact_force as damped_force, ContactEnd, Damping, DampingModel};
+pub use dashpot::Dashpot;
+pub use viscoelastic::{dissipative_constant, Viscoelastic};
 
 mod hertz;
 mod power;
