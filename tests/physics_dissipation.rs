@@ -466,3 +466,92 @@ fn random_damped_chains_lose_energy_and_keep_momentum() {
         }
     }
 }
+
+/// The observed order of every method that runs damped chains, on a smooth problem (the
+/// precompressed damped chain, contacts never open: the right-hand side is smooth) and a
+/// non-smooth one (the struck chain without precompression: contacts open and close, and the
+/// viscoelastic force switches on as sqrt(d)). Error of the final displacements against RK4
+/// at dt/64, at dt, dt/2, dt/4; the order is the slope of the last halving. A study, not a
+/// check (prints the table of docs/dissipation.md §4): `cargo test --release --test
+/// physics_dissipation -- --ignored --nocapture observed_orders`.
+#[test]
+#[ignore]
+fn observed_orders() {
+    let problems: [(&str, f64, f64, f64); 2] = [
+        ("smooth (F0 = 1000 N, v1 = 0.01 m/s)", 1000.0, 0.01, 4e-6),
+        ("non-smooth (F0 = 0, v1 = 1 m/s)", 0.0, 1.0, 4e-6),
+    ];
+    println!("| method | problem | error at dt | dt/2 | dt/4 | observed order |");
+    println!("|---|---|---|---|---|---|");
+    for (label, f0, v1, dt) in problems {
+        let chain = ChainBuilder::alternating(16, 0.5, 0.025, 7900.0, STEEL)
+            .precompression(f0)
+            .damping(DampingModel::Viscoelastic, ContactEnd::Force, vec![5e-6])
+            .build()
+            .unwrap();
+        let mut v0 = vec![0.0; 16];
+        v0[0] = v1;
+        let t_end = 6e-4;
+        let final_x = |name: &str, h: f64| {
+            let entry = find(name).unwrap();
+            let mut m = (entry.make)(&Settings {
+                dt: h,
+                rtol: 1e-8,
+                atol: None,
+            });
+            let mut cur = State::at_rest_with_velocities(&chain, v0.clone());
+            let mut next = State::zeros(16);
+            let mut c = Counters::default();
+            m.start(&chain, &cur).unwrap();
+            while cur.t < t_end {
+                m.step(&chain, &cur, &mut next, t_end, &mut c).unwrap();
+                std::mem::swap(&mut cur, &mut next);
+            }
+            cur.x
+        };
+        let reference = final_x("rk4", dt / 64.0);
+        let scale = reference.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        for m in METHODS.iter().filter(|m| m.info.velocity_forces) {
+            let errs: Vec<f64> = [1.0, 2.0, 4.0]
+                .iter()
+                .map(|&f| {
+                    let x = final_x(m.info.name, dt / f);
+                    x.iter().zip(&reference).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / scale
+                })
+                .collect();
+            let p = (errs[1] / errs[2]).log2();
+            println!(
+                "| {} | {label} | {:.2e} | {:.2e} | {:.2e} | {p:.2} |",
+                m.info.name, errs[0], errs[1], errs[2]
+            );
+        }
+    }
+}
+
+/// On the command line, a damped chain with a method that cannot run it is an input error:
+/// exit 2, and the message names the key, the value and the methods that can.
+#[test]
+fn cli_refuses_unsupported_method_with_exit_2() {
+    let dir = std::env::temp_dir().join(format!("granchain-diss-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = dir.join("damped.toml");
+    std::fs::write(
+        &cfg,
+        "[chain]\nbeads = 10\ndissipation = \"viscoelastic\"\ndissipative_constant = 1e-6\n[integrator]\nmethod = \"rkn4\"\n[stop]\nend_time = 1e-5\n",
+    )
+    .unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_granchain"))
+        .arg("run")
+        .arg(&cfg)
+        .arg("--out")
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("integrator.method = \"rkn4\"") && err.contains("methods that can: velocity-verlet"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -19,6 +19,17 @@ pub struct ReportArgs {
 pub enum ReportWhat {
     /// Plot a collected sweep observable against an axis (SVG and PNG).
     Sweep(ReportSweepArgs),
+    /// Damped contacts: restitution against its theory, amplitude decay, energy balance
+    /// (writes reports/dissipation/ by default).
+    Dissipation(ReportDissipationArgs),
+}
+
+/// `granchain report dissipation` options.
+#[derive(Args)]
+pub struct ReportDissipationArgs {
+    /// Output directory.
+    #[arg(long, value_name = "DIR", default_value = "reports/dissipation")]
+    pub out: PathBuf,
 }
 
 /// `granchain report sweep` options.
@@ -47,6 +58,8 @@ pub struct ReportSweepArgs {
 pub fn command(a: ReportArgs) -> Result<(), Failure> {
     match a.what {
         ReportWhat::Sweep(s) => sweep(s),
+        ReportWhat::Dissipation(d) => crate::report::dissipation::write(&d.out)
+            .map_err(|e| Failure::run(e.to_string())),
     }
 }
 

@@ -4,6 +4,7 @@
 //! behind every figure. The markdown embeds each figure's PNG with its caption and links the
 //! SVG and the CSV, so a reader of the rendered page sees the figure and can find its numbers.
 
+pub mod dissipation;
 pub mod figure;
 pub mod markdown;
 
