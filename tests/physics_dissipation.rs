@@ -516,7 +516,11 @@ fn observed_orders() {
                 .iter()
                 .map(|&f| {
                     let x = final_x(m.info.name, dt / f);
-                    x.iter().zip(&reference).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / scale
+                    x.iter()
+                        .zip(&reference)
+                        .map(|(a, b)| (a - b).abs())
+                        .fold(0.0, f64::max)
+                        / scale
                 })
                 .collect();
             let p = (errs[1] / errs[2]).log2();
@@ -550,7 +554,8 @@ fn cli_refuses_unsupported_method_with_exit_2() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(
-        err.contains("integrator.method = \"rkn4\"") && err.contains("methods that can: velocity-verlet"),
+        err.contains("integrator.method = \"rkn4\"")
+            && err.contains("methods that can: velocity-verlet"),
         "{err}"
     );
     let _ = std::fs::remove_dir_all(&dir);

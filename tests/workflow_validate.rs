@@ -94,6 +94,7 @@ static BAD_VERLET: MethodEntry = MethodEntry {
         implicit: false,
         evals_per_step: 1,
         step_control: StepControl::Fixed,
+        velocity_forces: false,
     },
     scheme: Scheme::Opaque,
     make: |s: &Settings| {
@@ -153,6 +154,7 @@ static TEST_RK4: MethodEntry = MethodEntry {
         implicit: false,
         evals_per_step: 4,
         step_control: StepControl::Fixed,
+        velocity_forces: false,
     },
     scheme: Scheme::Opaque,
     make: |s: &Settings| {

@@ -58,8 +58,9 @@ pub struct ReportSweepArgs {
 pub fn command(a: ReportArgs) -> Result<(), Failure> {
     match a.what {
         ReportWhat::Sweep(s) => sweep(s),
-        ReportWhat::Dissipation(d) => crate::report::dissipation::write(&d.out)
-            .map_err(|e| Failure::run(e.to_string())),
+        ReportWhat::Dissipation(d) => {
+            crate::report::dissipation::write(&d.out).map_err(|e| Failure::run(e.to_string()))
+        }
     }
 }
 
