@@ -177,6 +177,16 @@ macro_rules! key {
     };
 }
 
+/// The `[chain]` damping keys (docs/dissipation.md), declared with [`damping_key!`].
+pub const DAMPING_KEYS: &[&str] = &[
+    "dissipation",
+    "dissipative_constant",
+    "viscous_constants",
+    "dashpot_coefficient",
+    "damping_coefficients",
+    "contact_end",
+];
+
 /// An optional `[chain]` damping key (`chain.dissipation.$f`): left out of the output when
 /// absent, so that elastic configs are written exactly as before.
 macro_rules! damping_key {
@@ -412,9 +422,10 @@ fn not_used(kind: &ChainKind, key: &Key, value: &toml::Value) -> InvalidValue {
             format!("per-bead lists need chain.kind = \"explicit\" (kind is \"{name}\")"),
         );
     }
+    // The damping keys apply to every kind and are not part of this (contract) message.
     let uses: Vec<&str> = KEYS
         .iter()
-        .filter(|k| k.section == "chain" && kind.uses(k))
+        .filter(|k| k.section == "chain" && kind.uses(k) && !DAMPING_KEYS.contains(&k.name))
         .map(|k| k.name)
         .collect();
     InvalidValue::new(
@@ -647,7 +658,7 @@ mod tests {
     fn json_names_every_key_of_the_kind() {
         let v = serde_json::to_value(Config::default()).unwrap();
         for k in KEYS {
-            if k.section == "chain" && k.default == DefaultValue::None && k.kinds.is_empty() {
+            if k.section == "chain" && DAMPING_KEYS.contains(&k.name) {
                 // The damping keys: left out when absent (elastic configs unchanged).
                 assert!(v["chain"].get(k.name).is_none(), "{}", k.dotted());
                 continue;
