@@ -12,6 +12,7 @@ pub mod collect;
 pub mod dir;
 pub mod exec;
 pub mod hash;
+pub mod locate;
 pub mod observables;
 pub mod plan;
 pub mod plot;
