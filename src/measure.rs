@@ -323,6 +323,8 @@ pub enum Quantity {
     ArrivalVelocity(usize),
     /// `max_velocity_J`: [`largest_velocity`] of bead J, m/s.
     LargestVelocity(usize),
+    /// `largest_time_J`: [`largest_time`] of bead J, s.
+    LargestTime(usize),
     /// `attenuation_A_B`: [`attenuation`] from bead A to bead B.
     Attenuation(usize, usize),
     /// `energy_error`: [`energy_error`].
@@ -354,6 +356,7 @@ impl Quantity {
             Quantity::ArrivalTime(j) => format!("arrival_time_{j}"),
             Quantity::ArrivalVelocity(j) => format!("arrival_velocity_{j}"),
             Quantity::LargestVelocity(j) => format!("max_velocity_{j}"),
+            Quantity::LargestTime(j) => format!("largest_time_{j}"),
             Quantity::Attenuation(a, b) => format!("attenuation_{a}_{b}"),
             Quantity::EnergyError => "energy_error".into(),
             Quantity::MomentumError => "momentum_error".into(),
@@ -387,6 +390,9 @@ impl Quantity {
         if let Some(rest) = name.strip_prefix("max_velocity_") {
             return bead(rest).map(Quantity::LargestVelocity);
         }
+        if let Some(rest) = name.strip_prefix("largest_time_") {
+            return bead(rest).map(Quantity::LargestTime);
+        }
         let (a, b) = name.strip_prefix("attenuation_")?.split_once('_')?;
         Some(Quantity::Attenuation(bead(a)?, bead(b)?))
     }
@@ -397,6 +403,7 @@ impl Quantity {
             Quantity::ArrivalTime(j) => arrival_time(out, j),
             Quantity::ArrivalVelocity(j) => arrival_velocity(out, j),
             Quantity::LargestVelocity(j) => largest_velocity(out, j),
+            Quantity::LargestTime(j) => largest_time(out, j),
             Quantity::Attenuation(a, b) => attenuation(out, a, b),
             Quantity::EnergyError => energy_error(out),
             Quantity::MomentumError => momentum_error(out),
@@ -418,6 +425,7 @@ mod tests {
             Quantity::ArrivalTime(12),
             Quantity::ArrivalVelocity(1),
             Quantity::LargestVelocity(40),
+            Quantity::LargestTime(40),
             Quantity::Attenuation(10, 30),
             Quantity::EnergyError,
             Quantity::MomentumError,

@@ -1,4 +1,4 @@
-//! `granchain sweep plan|run|collect|submit`: parameter sweeps.
+//! `granchain sweep plan|run|collect|submit|locate`: parameter sweeps.
 
 use super::failure::Failure;
 use super::progress::Bar;
@@ -33,6 +33,49 @@ pub enum SweepCommand {
     },
     /// Run the tasks as a SLURM job array (sbatch), optionally waiting and collecting.
     Submit(SubmitArgs),
+    /// Locate the extrema or level crossings of observables along the spec's axis: coarse grid,
+    /// brackets, Brent refinement, each round a sweep (resumable; SLURM with --slurm).
+    Locate(LocateArgs),
+}
+
+/// `granchain sweep locate` options.
+#[derive(Args)]
+pub struct LocateArgs {
+    /// Sweep spec (TOML) with one axis (the coarse grid); targets in [[locate.target]] or flags.
+    pub spec: PathBuf,
+    /// Locate directory [default: the spec's sweep.out, else out/sweeps/<spec file stem>].
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// The located axis [default: the spec's [locate] axis, else its only axis].
+    #[arg(long, value_name = "KEY")]
+    pub axis: Option<String>,
+    /// Observable column to locate in (replaces the spec's targets); with --find and --tol.
+    #[arg(long, value_name = "NAME")]
+    pub observable: Option<String>,
+    /// What to find: max, min or level=VALUE.
+    #[arg(long, value_name = "WHAT", requires = "observable")]
+    pub find: Option<String>,
+    /// Tolerance on the axis.
+    #[arg(long, value_name = "T", requires = "observable")]
+    pub tol: Option<f64>,
+    /// Do not re-run the located points at half the time step.
+    #[arg(long)]
+    pub no_fine_check: bool,
+    /// Worker threads [default: one per core].
+    #[arg(long, value_name = "N")]
+    pub jobs: Option<usize>,
+    /// Run every round as a SLURM job array and wait for it.
+    #[arg(long)]
+    pub slurm: bool,
+    /// With --slurm: partition (sbatch --partition).
+    #[arg(long, value_name = "P", requires = "slurm")]
+    pub partition: Option<String>,
+    /// With --slurm: time limit per array index.
+    #[arg(long, value_name = "T", requires = "slurm")]
+    pub time: Option<String>,
+    /// With --slurm: tasks per array index.
+    #[arg(long, value_name = "K", default_value_t = 1)]
+    pub tasks_per_job: usize,
 }
 
 /// `granchain sweep run` options.
@@ -111,6 +154,65 @@ pub fn command(a: SweepArgs) -> Result<(), Failure> {
             Ok(())
         }
         SweepCommand::Submit(s) => cmd_submit(s),
+        SweepCommand::Locate(l) => cmd_locate(l),
+    }
+}
+
+fn cmd_locate(a: LocateArgs) -> Result<(), Failure> {
+    use crate::sweep::locate::Target;
+    use crate::sweep::locate_run::{self, LocateRunError};
+    let spec = crate::sweep::spec::Spec::load(&a.spec).map_err(Failure::input)?;
+    let mut targets = Vec::new();
+    if let Some(obs) = &a.observable {
+        let find = locate_run::parse_find(a.find.as_deref().unwrap_or("max")).map_err(Failure::input)?;
+        let tol = a
+            .tol
+            .ok_or_else(|| Failure::input("--observable needs --tol T (the tolerance on the axis)"))?;
+        targets.push(Target {
+            observable: obs.clone(),
+            find,
+            tol,
+        });
+    }
+    let dir = a
+        .out
+        .clone()
+        .or_else(|| spec.file.sweep.out.clone())
+        .unwrap_or_else(|| {
+            PathBuf::from("out")
+                .join("sweeps")
+                .join(a.spec.file_stem().unwrap_or_default())
+        });
+    let o = locate_run::Options {
+        axis: a.axis,
+        targets,
+        no_fine_check: a.no_fine_check,
+        jobs: a.jobs,
+        slurm: a.slurm.then(|| slurm::Options {
+            partition: a.partition,
+            time: a.time,
+            tasks_per_job: a.tasks_per_job,
+            ..Default::default()
+        }),
+    };
+    let bar = Bar::new();
+    let log = |text: &str| eprint!("{text}");
+    match locate_run::run(&spec, &dir, &o, &bar, &log) {
+        Ok(r) => {
+            print!("{}", r.table());
+            println!(
+                "wrote {}, {}",
+                dir.join("locate.csv").display(),
+                dir.join("locate.json").display()
+            );
+            Ok(())
+        }
+        Err(e @ (LocateRunError::Input(_) | LocateRunError::Plan(_))) => Err(Failure::input(e)),
+        Err(e @ LocateRunError::Interrupted { .. }) => Err(Failure {
+            code: 130,
+            message: e.to_string(),
+        }),
+        Err(e @ LocateRunError::Run(_)) => Err(Failure::run(e)),
     }
 }
 

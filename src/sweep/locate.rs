@@ -113,6 +113,81 @@ impl<E, F: FnMut(&[f64], bool) -> Result<Vec<Vec<f64>>, E>> Evaluate for F {
     }
 }
 
+/// The spec's `[locate]` table: which axis, and what to find in which observables.
+///
+/// ```toml
+/// [locate]
+/// axis = "chain.gamma"          # default: the spec's only axis (its values are the coarse grid)
+/// fine_check = true             # re-run each located point at half dt (and half rtol)
+///
+/// [[locate.target]]
+/// observable = "arrival_time_200"   # a column of the spec's observables
+/// find = "max"                      # "max", "min" or "level" (then `level = VALUE`)
+/// tol = 1e-3                        # on the axis
+/// ```
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LocateSection {
+    /// The located axis (default: the only axis of the spec).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub axis: Option<String>,
+    /// Re-run each located point at the finer setting (default true).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fine_check: Option<bool>,
+    /// The targets.
+    #[serde(default)]
+    pub target: Vec<TargetSpec>,
+}
+
+/// One `[[locate.target]]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TargetSpec {
+    /// An observable column of the spec.
+    pub observable: String,
+    /// `max`, `min` or `level`.
+    pub find: String,
+    /// The level, with `find = "level"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub level: Option<f64>,
+    /// Tolerance on the axis.
+    pub tol: f64,
+}
+
+impl TargetSpec {
+    /// The target, or what is wrong with it.
+    pub fn target(&self) -> Result<Target, String> {
+        let find = match (self.find.as_str(), self.level) {
+            ("max", None) => Find::Maxima,
+            ("min", None) => Find::Minima,
+            ("level", Some(l)) => Find::Level(l),
+            ("level", None) => {
+                return Err(format!(
+                    "{}: find = \"level\" needs `level = VALUE`",
+                    self.observable
+                ))
+            }
+            ("max" | "min", Some(_)) => {
+                return Err(format!(
+                    "{}: `level` is only for find = \"level\"",
+                    self.observable
+                ))
+            }
+            (f, _) => {
+                return Err(format!(
+                    "{}: find = \"{f}\": must be \"max\", \"min\" or \"level\"",
+                    self.observable
+                ))
+            }
+        };
+        Ok(Target {
+            observable: self.observable.clone(),
+            find,
+            tol: self.tol,
+        })
+    }
+}
+
 /// What a located point is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

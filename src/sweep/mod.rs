@@ -5,7 +5,9 @@
 //! `granchain run --set` would); [`exec`] runs them on a rayon pool into a sweep directory
 //! ([`dir`]), one atomic result file per task, skipping tasks already done; [`collect`] merges
 //! them into CSV and NPY in task order; [`slurm`] runs the same tasks as a SLURM job array;
-//! [`plot`] draws a collected observable against an axis (`granchain report sweep`).
+//! [`plot`] draws a collected observable against an axis (`granchain report sweep`);
+//! [`locate`] refines extrema and level crossings along an axis, each round a sweep
+//! ([`locate_run`], `granchain sweep locate`).
 //! The command line only parses flags and prints; everything here takes plain options.
 
 pub mod collect;
@@ -13,6 +15,7 @@ pub mod dir;
 pub mod exec;
 pub mod hash;
 pub mod locate;
+pub mod locate_run;
 pub mod observables;
 pub mod plan;
 pub mod plot;

@@ -2,6 +2,7 @@
 //! [`crate::measure::Quantity`]. Column names:
 //! - `arrival_time_J` (s), `arrival_velocity_J` (m/s): the first (leading-pulse) peak of bead J;
 //! - `max_velocity_J` (m/s): the largest velocity peak of bead J over the run;
+//! - `largest_time_J` (s): the time of that largest peak;
 //! - `attenuation_J1_J2`: `max_velocity_J2 / max_velocity_J1` (1 = no decay);
 //! - `energy_error`, `momentum_error`: largest relative errors over the run;
 //! - `steps`, `rejected_steps`, `force_evaluations`, `end_time` (s): run statistics.
@@ -27,6 +28,7 @@ pub fn quantities(o: &Observables) -> Vec<Quantity> {
             .iter()
             .map(|&j| Quantity::LargestVelocity(j)),
     );
+    q.extend(o.largest_times.iter().map(|&j| Quantity::LargestTime(j)));
     q.extend(
         o.attenuation
             .iter()

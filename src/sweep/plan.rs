@@ -100,6 +100,7 @@ impl Plan {
             .iter()
             .chain(&obs.peak_velocities)
             .chain(&obs.max_velocities)
+            .chain(&obs.largest_times)
             .chain(obs.attenuation.iter().flatten())
         {
             bead_max = bead_max.max(*b);

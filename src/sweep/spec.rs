@@ -24,6 +24,7 @@
 //! peak_velocities = [200]     # first-peak velocity at these beads, m/s
 //! max_velocities = [51, 199]  # largest peak velocity at these beads, m/s
 //! attenuation = [[51, 199]]   # largest peak velocity at j2 / at j1
+//! largest_times = [200]       # time of the largest peak at these beads, s
 //! energy_error = true         # largest relative energy and momentum errors
 //! stats = true                # steps, rejected steps, force evaluations, end time
 //! ```
@@ -47,6 +48,9 @@ pub struct SpecFile {
     /// `[observables]`: what each task reports.
     #[serde(default)]
     pub observables: Observables,
+    /// `[locate]`: what `granchain sweep locate` finds along an axis (other commands ignore it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub locate: Option<super::locate::LocateSection>,
 }
 
 /// `[base]`: the run config every task starts from.
@@ -126,6 +130,10 @@ pub struct Observables {
     pub peak_velocities: Vec<usize>,
     /// Beads (1-based) whose largest peak velocity over the run is reported, m/s.
     pub max_velocities: Vec<usize>,
+    /// Beads (1-based) whose time of the largest peak over the run is reported, s (columns after
+    /// `max_velocity_J`; a spec without it writes and collects the same files as before).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub largest_times: Vec<usize>,
     /// Bead pairs `[j1, j2]` (1-based) whose attenuation, largest peak velocity at `j2` over that at `j1`, is reported.
     pub attenuation: Vec<[usize; 2]>,
     /// Report the largest relative energy and momentum errors.
@@ -140,6 +148,7 @@ impl Default for Observables {
             peak_times: vec![],
             peak_velocities: vec![],
             max_velocities: vec![],
+            largest_times: vec![],
             attenuation: vec![],
             energy_error: true,
             stats: true,
@@ -240,6 +249,7 @@ impl Spec {
             ("peak_times", &o.peak_times),
             ("peak_velocities", &o.peak_velocities),
             ("max_velocities", &o.max_velocities),
+            ("largest_times", &o.largest_times),
         ] {
             if beads.contains(&0) {
                 errors.push(format!("observables.{name}: beads are numbered from 1"));
