@@ -1,4 +1,4 @@
-//! `granchain report sweep`: plots from collected sweep results.
+//! `granchain report sweep|study`: plots from collected sweep results and study directories.
 
 use super::failure::Failure;
 use crate::sweep::plot::{plot, PlotError, PlotOptions};
@@ -19,6 +19,22 @@ pub struct ReportArgs {
 pub enum ReportWhat {
     /// Plot a collected sweep observable against an axis (SVG and PNG).
     Sweep(ReportSweepArgs),
+    /// Redraw a study directory's work-precision figure (panels by family, Pareto front) and
+    /// write its which-method-for-which-tolerance table, from its study.csv (runs nothing).
+    Study(ReportStudyArgs),
+}
+
+/// `granchain report study` options.
+#[derive(Args)]
+pub struct ReportStudyArgs {
+    /// The study directory (study.csv and reference.csv of `granchain study --out DIR`).
+    pub dir: PathBuf,
+    /// Figure title [default: the directory's name].
+    #[arg(long)]
+    pub title: Option<String>,
+    /// Accuracy targets of the table.
+    #[arg(long, value_delimiter = ',', default_value = "1e-4,1e-6,1e-8,1e-10")]
+    pub targets: Vec<f64>,
 }
 
 /// `granchain report sweep` options.
@@ -47,6 +63,20 @@ pub struct ReportSweepArgs {
 pub fn command(a: ReportArgs) -> Result<(), Failure> {
     match a.what {
         ReportWhat::Sweep(s) => sweep(s),
+        ReportWhat::Study(s) => {
+            let title = s.title.unwrap_or_else(|| {
+                s.dir
+                    .file_name()
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or_default()
+            });
+            let names =
+                crate::study::write::redraw(&s.dir, &title, &s.targets).map_err(Failure::input)?;
+            for n in names {
+                println!("wrote {}", s.dir.join(n).display());
+            }
+            Ok(())
+        }
     }
 }
 

@@ -34,8 +34,16 @@
 //!    times `(x_pilot / x)^q`, with `q` the fitted slope of ln(evaluations) against ln(1/rtol).
 //!    CPU time: the pilot's CPU time per evaluation times `N / N2`.
 //!
-//! The cheapest method by predicted CPU time that fits in `--budget` is recommended; if none
-//! fits, that is said, with the cheapest one anyway.
+//! 5. Modelled cost: the predicted force evaluations times a cost per evaluation that is fixed
+//!    per method ([`cost_per_evaluation`]), in force evaluations of a fixed-step explicit
+//!    method. Unlike the pilots' CPU times it does not change with the machine's load, so the
+//!    same question gets the same answer.
+//!
+//! The method of least modelled cost is recommended (equal costs: the one earlier in the
+//! registry); the predicted CPU time from the pilots' measured CPU per evaluation is reported
+//! beside it. With `--budget`, methods whose predicted CPU time exceeds it are passed over (a
+//! budget in seconds can only be checked against measured times); if none fits, that is said,
+//! with the cheapest one anyway.
 
 use super::fit::loglog_fit;
 use super::observables::{error, Observable};
@@ -100,8 +108,14 @@ pub struct Prediction {
     pub predicted_error: f64,
     /// Predicted force evaluations of the full run.
     pub predicted_force_evaluations: f64,
-    /// Predicted CPU time of the full run, s.
+    /// Predicted CPU time of the full run, s (from the pilots' measured CPU per evaluation:
+    /// changes with the machine's load).
     pub predicted_cpu_seconds: f64,
+    /// Modelled cost of one force evaluation of this method ([`cost_per_evaluation`]).
+    pub cost_per_evaluation: f64,
+    /// Modelled cost of the full run: predicted force evaluations times
+    /// `cost_per_evaluation`, in fixed-step explicit force evaluations (what the choice is by).
+    pub predicted_cost: f64,
     /// Fitted order in the setting, growth exponent and factor, safety factor.
     pub order: f64,
     /// Growth exponent `beta` of the error from the K1 to the K2 pilot.
@@ -143,6 +157,10 @@ pub struct Advice {
     pub predicted_force_evaluations: f64,
     /// Predicted CPU time of the recommendation, s.
     pub predicted_cpu_seconds: f64,
+    /// Modelled cost of the recommendation (what the choice is by; see [`cost_per_evaluation`]).
+    pub predicted_cost: f64,
+    /// How the choice was made, in one sentence.
+    pub cost_model: String,
     /// Full run: stop bead (1-based), chain beads, end time.
     pub full_bead: usize,
     /// Number of beads of the full run's chain.
@@ -184,6 +202,27 @@ impl Advice {
 pub fn atol_for(p: &Problem, rtol: f64) -> f64 {
     let s0 = State::at_rest_with_velocities(&p.chain, p.velocities.clone());
     rtol * CollisionScales::of(&p.chain, &s0).delta_max
+}
+
+/// The modelled cost of one force evaluation of a method, in force evaluations of a fixed-step
+/// explicit method (splittings, RK4, RKN4: 1).
+///
+/// A force evaluation is the same kernel for every method; what differs is the work around
+/// it. Calibrated once from the committed work-precision study (reports/work-precision,
+/// gamma 0.5, runs of more than 1e5 force evaluations): the median CPU time per force
+/// evaluation is 150-280 ns for the fixed-step explicit methods, 600-650 ns for the explicit
+/// embedded pairs (dopri5, dop853, rkn64: error estimate and stage storage), about 1.7 us for
+/// tsit45 and rk4-contact (per-step overhead of their step control), and 13-18 us for the
+/// implicit methods (Newton iterations with a Jacobian and a banded LU per step), i.e. about
+/// 1, 3, 8 and 70 times the fixed-step figure, rounded to one significant digit so that
+/// methods of a class compare by their evaluations alone.
+pub fn cost_per_evaluation(info: &crate::integrators::MethodInfo) -> f64 {
+    match info.name {
+        "tsit45" | "rk4-contact" => 8.0,
+        _ if info.implicit => 70.0,
+        _ if info.adaptive => 3.0,
+        _ => 1.0,
+    }
 }
 
 fn setting(p: &Problem, m: &'static MethodEntry, x: f64) -> Setting {
@@ -287,6 +326,8 @@ fn predict(
         predicted_error: f64::NAN,
         predicted_force_evaluations: f64::NAN,
         predicted_cpu_seconds: f64::NAN,
+        cost_per_evaluation: cost_per_evaluation(&m.info),
+        predicted_cost: f64::NAN,
         order: f64::NAN,
         growth_exponent: f64::NAN,
         growth_factor: f64::NAN,
@@ -387,6 +428,7 @@ fn predict(
     let cpu_per_eval = biggest.cpu_seconds / biggest.force_evaluations_k2.max(1) as f64;
     let n_ratio = full.chain.len() as f64 / pilots[1].problem.chain.len() as f64;
     pr.predicted_cpu_seconds = pr.predicted_force_evaluations * cpu_per_eval * n_ratio;
+    pr.predicted_cost = pr.predicted_force_evaluations * pr.cost_per_evaluation;
     if m.info.adaptive {
         pr.atol = Some(atol_for(full, xs));
     }
@@ -501,15 +543,25 @@ pub fn advise(
         .zip(lines)
         .map(|(m, (pts, _))| predict(m, pts, &full_probe, full_bead, &pilots, tol))
         .collect();
+    // By modelled cost, never by measured time (which swaps close candidates with the
+    // machine's load); equal costs by registry order.
+    let registry = |name: &str| {
+        crate::integrators::METHODS
+            .iter()
+            .position(|m| m.info.name == name)
+            .unwrap_or(usize::MAX)
+    };
     cands.sort_by(|a, b| {
         let key = |p: &Prediction| {
             if p.problem.is_empty() {
-                p.predicted_cpu_seconds
+                p.predicted_cost
             } else {
                 f64::INFINITY
             }
         };
-        key(a).total_cmp(&key(b))
+        key(a)
+            .total_cmp(&key(b))
+            .then(registry(a.method).cmp(&registry(b.method)))
     });
     let ok: Vec<&Prediction> = cands.iter().filter(|p| p.problem.is_empty()).collect();
     let within = ok
@@ -521,14 +573,14 @@ pub fn advise(
             true,
             Some(*p),
             format!(
-                "{} at {} is predicted to meet {:.1e} ({} error {:.2e}) with {:.3e} force evaluations, {:.2} CPU s",
+                "{} at {} is predicted to meet {:.1e} ({} error {:.2e}) with {:.3e} force evaluations (modelled cost {:.3e})",
                 p.method,
                 if p.adaptive { format!("rtol {:.3e}", p.setting) } else { format!("dt {:.4e} s", p.setting) },
                 tol,
                 o.name(),
                 p.predicted_error,
                 p.predicted_force_evaluations,
-                p.predicted_cpu_seconds
+                p.predicted_cost
             ),
         ),
         (None, Some(p)) => (
@@ -569,6 +621,8 @@ pub fn advise(
         predicted_error: pick.map_or(f64::NAN, |p| p.predicted_error),
         predicted_force_evaluations: pick.map_or(f64::NAN, |p| p.predicted_force_evaluations),
         predicted_cpu_seconds: pick.map_or(f64::NAN, |p| p.predicted_cpu_seconds),
+        predicted_cost: pick.map_or(f64::NAN, |p| p.predicted_cost),
+        cost_model: "least modelled cost: predicted force evaluations x a fixed cost per evaluation (1 fixed-step explicit, 3 embedded pairs, 8 tsit45 and rk4-contact, 70 implicit); equal costs by registry order; CPU times measured, reported beside".into(),
         full_bead: full_bead + 1,
         full_beads: n,
         full_end_time: full_probe.end_time,
@@ -597,12 +651,14 @@ pub fn report(a: &Advice) -> String {
         a.pilot_reference[0], a.pilot_reference[1]
     );
     s += "extrapolation: error = G exp(a) x^p fitted on the longer pilot (x = dt or rtol), G = (K/K2)^beta from the two pilots, aimed at tol/S\n\n";
+    s += &format!("choice: {}\n\n", a.cost_model);
     s += &format!(
-        "{:<18} {:>12} {:>10} {:>12} {:>10} {:>6} {:>6} {:>6}  {}\n",
+        "{:<18} {:>12} {:>10} {:>12} {:>10} {:>10} {:>6} {:>6} {:>6}  {}\n",
         "method",
         "setting",
         "pred.err",
         "pred.evals",
+        "pred.cost",
         "pred.CPU s",
         "p",
         "G",
@@ -625,11 +681,12 @@ pub fn report(a: &Advice) -> String {
             .collect();
         if c.problem.is_empty() {
             s += &format!(
-                "{:<18} {:>12.4e} {:>10.2e} {:>12.3e} {:>10.3} {:>6.2} {:>6.2} {:>6.2}  {}\n",
+                "{:<18} {:>12.4e} {:>10.2e} {:>12.3e} {:>10.3e} {:>10.3} {:>6.2} {:>6.2} {:>6.2}  {}\n",
                 c.method,
                 c.setting,
                 c.predicted_error,
                 c.predicted_force_evaluations,
+                c.predicted_cost,
                 c.predicted_cpu_seconds,
                 c.order,
                 c.growth_factor,

@@ -212,6 +212,8 @@ pub struct Winner {
     pub best: Option<Candidate>,
     /// Fewest force evaluations, `method (evals)`.
     pub fewest_evals: Option<String>,
+    /// The method of fewest force evaluations, with its setting.
+    pub fewest: Option<Candidate>,
     /// The winner rerun at its interpolated setting: (error, least CPU s over the repeats).
     pub confirmed: Option<(f64, f64)>,
     /// Whether the baseline setting meets the target.
@@ -265,9 +267,12 @@ pub fn winners(
                 })
                 .collect();
             let best = cands.iter().min_by(|a, b| a.cpu.total_cmp(&b.cpu)).cloned();
-            let fewest = cands
+            let fewest_candidate = cands
                 .iter()
                 .min_by(|a, b| a.evals.total_cmp(&b.evals))
+                .cloned();
+            let fewest = fewest_candidate
+                .as_ref()
                 .map(|c| format!("{} ({:.2e})", c.method, c.evals));
             let confirmed = best.as_ref().filter(|_| repeat > 0).and_then(|c| {
                 let m = find(c.method).ok()?;
@@ -304,6 +309,7 @@ pub fn winners(
             Winner {
                 target: eps,
                 fewest_evals: fewest,
+                fewest: fewest_candidate,
                 confirmed,
                 baseline_meets: be <= eps,
                 baseline_error: be,
@@ -536,6 +542,14 @@ fn markdown(
         ));
     }
     write::winners_table(&mut md, w, rows.iter().find(|x| x.baseline));
+    md.heading(2, "Which method for which tolerance");
+    md.para(
+        "At each target: the method of fewest force evaluations and the method of least CPU time \
+         (from this machine's measured times), each with the setting to use (interpolated as \
+         above). Evaluations do not depend on the machine; CPU times do, and close candidates \
+         can swap between runs.",
+    );
+    write::which_method_table(&mut md, w);
     md.heading(2, "Observed orders");
     md.para(
         "Least-squares slope over each method's usable points with error below 1e-2: `dt order` \

@@ -296,6 +296,106 @@ pub fn winners_table(md: &mut Markdown, winners: &[Winner], baseline: Option<&Ro
     md.table(&head, &body);
 }
 
+/// "Which method for which tolerance": fewest evaluations and least CPU at each target, with
+/// the settings.
+pub fn which_method_table(md: &mut Markdown, winners: &[Winner]) {
+    let head = [
+        "target",
+        "fewest evaluations: method",
+        "setting",
+        "force evals",
+        "least CPU: method",
+        "setting",
+        "CPU s",
+    ];
+    let body: Vec<Vec<String>> = winners
+        .iter()
+        .map(|w| {
+            let mut row = vec![e(w.target)];
+            for (c, cpu) in [(&w.fewest, false), (&w.best, true)] {
+                match c {
+                    None => row.extend(["none reaches it".into(), "-".into(), "-".into()]),
+                    Some(c) => row.extend([
+                        c.method.to_string(),
+                        c.knob.label(),
+                        if cpu {
+                            format!("{:.3}", c.cpu)
+                        } else {
+                            format!("{:.3e}", c.evals)
+                        },
+                    ]),
+                }
+            }
+            row
+        })
+        .collect();
+    md.table(&head, &body);
+}
+
+/// The method families of the work-precision panels, from the registry's facts.
+pub const FAMILIES: [&str; 4] = [
+    "symplectic splittings",
+    "fixed-step RK / RKN",
+    "explicit adaptive pairs",
+    "implicit",
+];
+
+/// The family (index into [`FAMILIES`]) of a method.
+pub fn family(info: &crate::integrators::MethodInfo) -> usize {
+    if info.implicit {
+        3
+    } else if info.adaptive {
+        2
+    } else if info.symplectic {
+        0
+    } else {
+        1
+    }
+}
+
+/// The Pareto front of `(cost, error)` points (log10 or not: only the order matters): the
+/// points no other point beats in both, by increasing cost, as a staircase.
+pub fn pareto_front(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let mut p: Vec<(f64, f64)> = points
+        .iter()
+        .copied()
+        .filter(|(x, y)| x.is_finite() && y.is_finite())
+        .collect();
+    p.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    let mut front: Vec<(f64, f64)> = Vec::new();
+    for q in p {
+        if front.last().is_none_or(|l| q.1 < l.1) {
+            front.push(q);
+        }
+    }
+    let mut stairs = Vec::new();
+    for (i, q) in front.iter().enumerate() {
+        if i > 0 {
+            stairs.push((q.0, front[i - 1].1));
+        }
+        stairs.push(*q);
+    }
+    stairs
+}
+
+/// The range of an axis in decades: from the floor of the smallest to the ceiling of the
+/// largest value (no decade without data beyond the partial ones at the ends).
+fn decades(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
+    let (lo, hi) = values
+        .filter(|x| x.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |m, x| {
+            (m.0.min(x), m.1.max(x))
+        });
+    (lo.is_finite() && hi >= lo).then(|| {
+        let (a, b) = (lo.floor(), hi.ceil());
+        if b > a {
+            (a, b)
+        } else {
+            (a, a + 1.0)
+        }
+    })
+}
+
 const MARKERS: [Marker; 5] = [
     Marker::Circle,
     Marker::Square,
@@ -304,14 +404,27 @@ const MARKERS: [Marker; 5] = [
     Marker::TriangleDown,
 ];
 
-/// The work-precision diagram: log10 of the error in `o` against log10 of force evaluations
-/// (left) and of CPU seconds (right); filled markers usable points, open markers flagged ones,
-/// the grey line 10x the reference's uncertainty, the big square the config's own setting.
+/// The work-precision diagram: one row of panels per method family ([`FAMILIES`]), log10 of
+/// the error in `o` against log10 of force evaluations (left) and of CPU seconds (right), on
+/// the same whole-decade axes in every panel; filled markers usable points, open markers
+/// flagged ones, the grey staircase the Pareto front over all methods, the dashed line 10x the
+/// reference's uncertainty.
 pub fn diagram(
     stem: &str,
     title: &str,
     rows: &[Row],
     reference: &Reference,
+    o: Observable,
+) -> Figure {
+    diagram_with_floor(stem, title, rows, 10.0 * reference.uncertainty_of(o), o)
+}
+
+/// [`diagram`] with the flag line at `floor` (10x the reference's uncertainty).
+pub fn diagram_with_floor(
+    stem: &str,
+    title: &str,
+    rows: &[Row],
+    floor: f64,
     o: Observable,
 ) -> Figure {
     let mut names: Vec<&'static str> = Vec::new();
@@ -320,114 +433,131 @@ pub fn diagram(
             names.push(r.method);
         }
     }
-    let panel = |cost_name: &str, cost: fn(&Row) -> f64| {
-        let mut series = Vec::new();
-        for (i, name) in names.iter().enumerate() {
-            let color = PALETTE[i % PALETTE.len()];
-            let marker = MARKERS[(i / PALETTE.len()) % MARKERS.len()];
-            let pts = |flagged: bool| -> Vec<(f64, f64)> {
-                rows.iter()
-                    .filter(|r| !r.baseline && r.method == *name && r.ok())
-                    .filter(|r| r.error(o).is_finite() && r.error(o) > 0.0 && cost(r) > 0.0)
-                    .filter(|r| r.flagged(o) == flagged)
-                    .map(|r| (cost(r).log10(), r.error(o).log10()))
-                    .collect()
-            };
-            let good = pts(false);
-            if !good.is_empty() {
-                series.push(Series::new(
-                    *name,
-                    color,
-                    Style::LineMarkers {
-                        width: 1,
-                        marker,
-                        filled: true,
-                        size: 4,
-                    },
-                    good,
-                ));
-            }
-            let bad = pts(true);
-            if !bad.is_empty() {
-                let mut s = Series::new(
-                    "",
-                    color,
-                    Style::Markers {
-                        marker,
-                        filled: false,
-                        size: 4,
-                    },
-                    bad,
-                );
-                s.label = None;
-                series.push(s);
-            }
+    let costs: [(&str, fn(&Row) -> f64); 2] = [
+        ("force evaluations", |r| r.force_evaluations as f64),
+        ("CPU seconds", |r| r.cpu_seconds),
+    ];
+    let mut panels = Vec::new();
+    let fam = |m: &str| {
+        crate::integrators::find(m)
+            .map(|e| family(&e.info))
+            .unwrap_or(0)
+    };
+    for (f, fname) in FAMILIES.iter().enumerate() {
+        if !names.iter().any(|n| fam(n) == f) {
+            continue;
         }
-        for b in rows
-            .iter()
-            .filter(|r| r.baseline && r.ok() && r.error(o) > 0.0)
-        {
-            series.push(Series::new(
-                format!("config: {} {}", b.method, b.knob.label()),
-                PALETTE[0],
-                Style::Markers {
-                    marker: Marker::Square,
-                    filled: false,
-                    size: 8,
-                },
-                vec![(cost(b).log10(), b.error(o).log10())],
+        for (cost_name, cost) in costs {
+            panels.push(family_panel(
+                title, fname, f, &names, rows, floor, o, cost_name, cost, &fam,
             ));
         }
-        let floor = 10.0 * reference.uncertainty_of(o);
-        if o.needs_reference() && floor > 0.0 && floor.is_finite() {
-            let xs: Vec<f64> = series
-                .iter()
-                .flat_map(|s| s.points.iter().map(|p| p.0))
-                .collect();
-            let (lo, hi) = xs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |m, &x| {
-                (m.0.min(x), m.1.max(x))
-            });
-            if lo.is_finite() {
-                series.push(Series::new(
-                    "10 x reference uncertainty",
-                    GREY,
-                    Style::Line {
-                        width: 1,
-                        dashed: true,
-                    },
-                    vec![(lo, floor.log10()), (hi, floor.log10())],
-                ));
-            }
-        }
-        // Room on the right for the legend (about 20 entries): the lower left, where the
-        // legend used to sit, is exactly where the best methods' lines end.
-        let (lo, hi) = series
-            .iter()
-            .flat_map(|s| s.points.iter().map(|p| p.0))
-            .filter(|x| x.is_finite())
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |m, x| {
-                (m.0.min(x), m.1.max(x))
-            });
-        let x_range = (lo.is_finite() && hi > lo).then(|| {
-            let span = hi - lo;
-            (lo - 0.04 * span, hi + 0.6 * span)
-        });
-        Panel {
-            title: format!("{title}: {} error vs {cost_name}", o.name()),
-            x: Axis::new(format!("log10 {cost_name}"), x_range),
-            y: Axis::new(format!("log10 relative {} error", o.name()), None),
-            series,
-            legend: LegendAt::UpperRight,
-        }
-    };
+    }
     Figure {
         stem: stem.into(),
-        panels: vec![
-            panel("force evaluations", |r| r.force_evaluations as f64),
-            panel("CPU seconds", |r| r.cpu_seconds),
-        ],
+        panels,
         columns: 2,
-        panel_size: (1000, 680),
+        panel_size: (820, 560),
+    }
+}
+
+/// One panel: the methods of family `f` against one cost, on axes common to every panel
+/// (whole decades spanning all methods' usable points), with the Pareto front over all
+/// methods (grey staircase) and 10x the reference's uncertainty (dashed).
+#[allow(clippy::too_many_arguments)]
+fn family_panel(
+    title: &str,
+    family_name: &str,
+    f: usize,
+    names: &[&'static str],
+    rows: &[Row],
+    floor: f64,
+    o: Observable,
+    cost_name: &str,
+    cost: fn(&Row) -> f64,
+    fam: &dyn Fn(&str) -> usize,
+) -> Panel {
+    let usable = |r: &&Row| {
+        !r.baseline && r.ok() && r.error(o).is_finite() && r.error(o) > 0.0 && cost(r) > 0.0
+    };
+    let all: Vec<(f64, f64)> = rows
+        .iter()
+        .filter(usable)
+        .filter(|r| !r.flagged(o))
+        .map(|r| (cost(r).log10(), r.error(o).log10()))
+        .collect();
+    let mut series = Vec::new();
+    let front = pareto_front(&all);
+    if !front.is_empty() {
+        series.push(Series::new(
+            "Pareto front, all methods",
+            GREY,
+            Style::Line {
+                width: 2,
+                dashed: false,
+            },
+            front,
+        ));
+    }
+    for (i, name) in names.iter().filter(|n| fam(n) == f).enumerate() {
+        let color = PALETTE[i % PALETTE.len()];
+        let marker = MARKERS[(i / PALETTE.len()) % MARKERS.len()];
+        let pts = |flagged: bool| -> Vec<(f64, f64)> {
+            rows.iter()
+                .filter(usable)
+                .filter(|r| r.method == *name && r.flagged(o) == flagged)
+                .map(|r| (cost(r).log10(), r.error(o).log10()))
+                .collect()
+        };
+        let good = pts(false);
+        if !good.is_empty() {
+            series.push(Series::new(
+                *name,
+                color,
+                Style::LineMarkers {
+                    width: 1,
+                    marker,
+                    filled: true,
+                    size: 4,
+                },
+                good,
+            ));
+        }
+        let bad = pts(true);
+        if !bad.is_empty() {
+            let mut s = Series::new(
+                "",
+                color,
+                Style::Markers {
+                    marker,
+                    filled: false,
+                    size: 4,
+                },
+                bad,
+            );
+            s.label = None;
+            series.push(s);
+        }
+    }
+    let x = decades(all.iter().map(|p| p.0));
+    let y = decades(all.iter().map(|p| p.1));
+    if let (Some((lo, hi)), true) = (x, o.needs_reference() && floor > 0.0 && floor.is_finite()) {
+        series.push(Series::new(
+            "10 x reference uncertainty",
+            GREY,
+            Style::Line {
+                width: 1,
+                dashed: true,
+            },
+            vec![(lo, floor.log10()), (hi, floor.log10())],
+        ));
+    }
+    Panel {
+        title: format!("{title}: {family_name}, {} error vs {cost_name}", o.name()),
+        x: Axis::new(format!("log10 {cost_name}"), x),
+        y: Axis::new(format!("log10 relative {} error", o.name()), y),
+        series,
+        legend: LegendAt::UpperRight,
     }
 }
 
@@ -456,5 +586,157 @@ pub fn write_all(
         "study.md".into(),
     ];
     names.extend(figure.write(dir).map_err(super::StudyError::Figure)?);
+    Ok(names)
+}
+
+/// The rows of a committed `study.csv` (the columns [`csv`] writes).
+pub fn rows_from_csv(text: &str) -> Result<Vec<Row>, String> {
+    let mut r = csv::Reader::from_reader(text.as_bytes());
+    let h = r.headers().map_err(|e| e.to_string())?.clone();
+    let col = |n: &str| {
+        h.iter()
+            .position(|c| c == n)
+            .ok_or_else(|| format!("study.csv has no column {n}"))
+    };
+    let mut out = Vec::new();
+    for rec in r.records() {
+        let rec = rec.map_err(|e| e.to_string())?;
+        let get = |n: &str| -> Result<&str, String> { Ok(rec.get(col(n)?).unwrap_or("")) };
+        let num = |n: &str| -> Result<f64, String> {
+            let t = get(n)?;
+            if t.is_empty() {
+                return Ok(f64::NAN);
+            }
+            t.parse::<f64>().map_err(|e| format!("{n} = {t}: {e}"))
+        };
+        let int = |n: &str| -> Result<u64, String> {
+            get(n)?.parse::<u64>().map_err(|e| format!("{n}: {e}"))
+        };
+        let flag = |n: &str| -> Result<bool, String> { Ok(get(n)? == "true") };
+        let m = crate::integrators::find(get("method")?).map_err(|e| e.to_string())?;
+        let adaptive = flag("adaptive")?;
+        out.push(Row {
+            method: m.info.name,
+            order: int("order")? as u32,
+            adaptive,
+            implicit: flag("implicit")?,
+            baseline: flag("baseline")?,
+            knob: if adaptive {
+                super::problem::Knob::Rtol(num("rtol")?)
+            } else {
+                super::problem::Knob::Dt(num("dt")?)
+            },
+            steps: int("steps")?,
+            rejected_steps: int("rejected_steps")?,
+            force_evaluations: int("force_evaluations")?,
+            jacobian_evaluations: int("jacobian_evaluations")?,
+            lu_factorisations: int("lu_factorisations")?,
+            wall_seconds: num("wall_seconds")?,
+            cpu_seconds: num("cpu_seconds")?,
+            errors: [
+                num("arrival_error")?,
+                num("peak_error")?,
+                num("state_error")?,
+                num("energy_error")?,
+            ],
+            flags: [
+                flag("arrival_flag")?,
+                flag("peak_flag")?,
+                flag("state_flag")?,
+                false,
+            ],
+            status: get("status")?.to_string(),
+        });
+    }
+    Ok(out)
+}
+
+/// Redraw a study directory's figure from its committed `study.csv` and `reference.csv`
+/// (arrival error; the flag line from the finest reference level's arrival uncertainty), and
+/// write the "which method for which tolerance" table of `targets` into `which_method.md`,
+/// without running anything. Returns the names written.
+pub fn redraw(dir: &Path, title: &str, targets: &[f64]) -> Result<Vec<String>, super::StudyError> {
+    let read = |n: &str| {
+        std::fs::read_to_string(dir.join(n)).map_err(|e| super::StudyError::Write {
+            name: dir.join(n).display().to_string(),
+            message: e.to_string(),
+        })
+    };
+    let bad = |n: &str, m: String| super::StudyError::Write {
+        name: dir.join(n).display().to_string(),
+        message: m,
+    };
+    let rows = rows_from_csv(&read("study.csv")?).map_err(|m| bad("study.csv", m))?;
+    let refs = read("reference.csv")?;
+    let floor = {
+        let mut r = csv::Reader::from_reader(refs.as_bytes());
+        let h = r.headers().map_err(|e| bad("reference.csv", e.to_string()))?.clone();
+        let i = h
+            .iter()
+            .position(|c| c == "uncertainty_arrival")
+            .ok_or_else(|| bad("reference.csv", "no column uncertainty_arrival".into()))?;
+        let last = r
+            .records()
+            .filter_map(|x| x.ok())
+            .last()
+            .ok_or_else(|| bad("reference.csv", "no level".into()))?;
+        10.0 * last[i].parse::<f64>().unwrap_or(f64::NAN)
+    };
+    let o = Observable::Arrival;
+    let fig = diagram_with_floor("work_precision", title, &rows, floor, o);
+    let mut names = fig.write(dir).map_err(super::StudyError::Figure)?;
+    let mut names_m: Vec<&'static str> = Vec::new();
+    for r in rows.iter().filter(|r| !r.baseline) {
+        if !names_m.contains(&r.method) {
+            names_m.push(r.method);
+        }
+    }
+    let winners: Vec<Winner> = targets
+        .iter()
+        .map(|&eps| {
+            let cands: Vec<super::Candidate> = names_m
+                .iter()
+                .filter_map(|&m| {
+                    use super::grid::{cost_to_reach, knob_to_reach, Cost};
+                    Some(super::Candidate {
+                        method: m,
+                        evals: cost_to_reach(&rows, m, o, eps, Cost::ForceEvaluations)?,
+                        cpu: cost_to_reach(&rows, m, o, eps, Cost::CpuSeconds)?,
+                        knob: rows
+                            .iter()
+                            .find(|r| r.method == m)?
+                            .knob
+                            .with(knob_to_reach(&rows, m, o, eps)?),
+                    })
+                })
+                .collect();
+            let best = cands.iter().min_by(|a, b| a.cpu.total_cmp(&b.cpu)).cloned();
+            let fewest = cands.iter().min_by(|a, b| a.evals.total_cmp(&b.evals)).cloned();
+            Winner {
+                target: eps,
+                fewest_evals: fewest.as_ref().map(|c| format!("{} ({:.2e})", c.method, c.evals)),
+                fewest,
+                best,
+                confirmed: None,
+                baseline_meets: false,
+                baseline_error: f64::NAN,
+                factor_evals: f64::NAN,
+                factor_cpu: f64::NAN,
+                baseline_line: None,
+                line_factor: (f64::NAN, f64::NAN),
+            }
+        })
+        .collect();
+    let mut md = Markdown::new();
+    md.heading(1, &format!("{title}: which method for which tolerance"));
+    md.para("Generated by `granchain report study` from this directory's study.csv (arrival error; no run repeated): at each target the method of fewest force evaluations and the method of least CPU time, each with the setting to use, interpolated log-log along each method's line from the point after which every point meets the target (flagged points not used). Evaluations do not depend on the machine; the CPU times are those measured when the study ran. The figure work_precision.{svg,png}: one row of panels per family, the grey staircase the Pareto front over all methods, the same whole-decade axes in every panel.");
+    which_method_table(&mut md, &winners);
+    write_atomic(&dir.join("which_method.md"), md.as_str().as_bytes()).map_err(|e| {
+        super::StudyError::Write {
+            name: "which_method.md".into(),
+            message: e.to_string(),
+        }
+    })?;
+    names.push("which_method.md".into());
     Ok(names)
 }

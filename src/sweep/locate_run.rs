@@ -9,7 +9,8 @@
 //! result file per task. The locator asks for its points from the values it has seen only, so
 //! a locate run again in the same directory (after a crash, Ctrl-C or a lost job) asks for the
 //! same rounds, finds their tasks done, and runs only the tasks that have no result: no
-//! evaluation is repeated. `DIR/locate.csv` and `DIR/locate.json` hold the located points.
+//! evaluation is repeated. `DIR/locate.csv` and `DIR/locate.json` hold the located points,
+//! `DIR/grid.csv` the coarse grid with every observable of the spec.
 
 use super::locate::{self, Find, Kind, Located, Outcome, Target};
 use super::plan::Plan;
@@ -411,6 +412,12 @@ pub fn run(
             .map_err(|e| LocateRunError::Run(format!("{}: {e}", p.display())))
     };
     w("locate.csv", report.csv())?;
+    // The coarse grid with every observable column of the spec (not only the targets'): what
+    // the located values can be compared with in other measures.
+    let (_, _) = collect::collect(&round_dir(dir, 0)).map_err(|e| LocateRunError::Run(e.to_string()))?;
+    let grid_csv = std::fs::read_to_string(round_dir(dir, 0).join("sweep.csv"))
+        .map_err(|e| LocateRunError::Run(format!("round 0: {e}")))?;
+    w("grid.csv", grid_csv)?;
     let mut json = serde_json::to_value(&report).expect("report serialises");
     // Which tasks this call ran depends on what an earlier call left: not part of the result.
     if let Some(m) = json.as_object_mut() {

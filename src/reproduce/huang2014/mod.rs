@@ -12,7 +12,8 @@
 //! - [`measures`]: amplitudes, arrival times, pulse speed, width and scattering from the runs;
 //! - [`claims`]: each claim of the paper tested with a measure and a criterion;
 //! - [`figures`]: Figs. 2-6 and the CSV data behind them;
-//! - [`report`]: the self-checks, the run table and `report.md`.
+//! - [`report`]: the self-checks, the run table and `report.md`;
+//! - [`beyond`]: the report's section "Beyond the paper's grid", from committed located data.
 //!
 //! Definitions (also written into the report; see docs/definitions.md):
 //! - amplitude at bead j: the first velocity peak of bead j above 1e-3 m/s (the leading
@@ -21,6 +22,7 @@
 //! - `largest_peak_time`: the time of bead j's largest velocity maximum over the whole run;
 //! - pulse speed across pair (j, j+1): v_SW = 2R / (t_{j+1} - t_j) (paper eq. 2).
 
+pub mod beyond;
 pub mod claims;
 pub mod figures;
 pub mod measures;

@@ -279,6 +279,8 @@ fn report_md(a: &Analysis, results: &[RunResult], checks: &[CheckRow]) -> String
         c.integrator.dt / 2.0
     ));
     check_table(&mut m, checks, "accuracy", "gamma");
+    // Located values from committed data (reports/huang2014/beyond/), not from these runs.
+    super::beyond::section(&mut m);
     m.heading(2, "Runs");
     let total_steps: u64 = results.iter().map(|r| r.steps).sum();
     m.para(&format!(

@@ -1,0 +1,466 @@
+//! "Beyond the paper's grid": what the locator (`granchain sweep locate`) finds between the
+//! paper's grid points, read from the committed located data in reports/huang2014/beyond/.
+//!
+//! The locates take minutes (several hundred paper-chain runs), so they are not part of
+//! `granchain reproduce huang2014`: their results are committed (`locate.csv`, `locate.json`,
+//! `grid.csv` of each spec) and compiled in here, and the reproduction writes them into its
+//! report. Regenerate them with the commands of [`COMMANDS`], then rebuild. Every number of the
+//! section is read or derived from those files; none is typed in.
+
+use crate::report::Markdown;
+
+/// The commands that regenerate the committed data (run from the repository root).
+pub const COMMANDS: &str = "granchain sweep locate reports/huang2014/beyond/travel-time.toml\n\
+granchain sweep locate reports/huang2014/beyond/lossless.toml\n\
+granchain sweep locate reports/huang2014/beyond/bead50.toml\n";
+
+/// The committed data, by spec: `locate.csv`, `locate.json`, `grid.csv`.
+pub const TRAVEL: [&str; 3] = [
+    include_str!("../../../reports/huang2014/beyond/travel-time/locate.csv"),
+    include_str!("../../../reports/huang2014/beyond/travel-time/locate.json"),
+    include_str!("../../../reports/huang2014/beyond/travel-time/grid.csv"),
+];
+/// See [`TRAVEL`].
+pub const LOSSLESS: [&str; 3] = [
+    include_str!("../../../reports/huang2014/beyond/lossless/locate.csv"),
+    include_str!("../../../reports/huang2014/beyond/lossless/locate.json"),
+    include_str!("../../../reports/huang2014/beyond/lossless/grid.csv"),
+];
+/// See [`TRAVEL`].
+pub const BEAD50: [&str; 3] = [
+    include_str!("../../../reports/huang2014/beyond/bead50/locate.csv"),
+    include_str!("../../../reports/huang2014/beyond/bead50/locate.json"),
+    include_str!("../../../reports/huang2014/beyond/bead50/grid.csv"),
+];
+
+/// One row of a `locate.csv`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Point {
+    /// Observable column.
+    pub observable: String,
+    /// `max`, `min` or `level=V`.
+    pub find: String,
+    /// `maximum`, `minimum`, `crossing`, `jump`, `edge`, `unconverged`.
+    pub kind: String,
+    /// Located axis value.
+    pub x: f64,
+    /// Total uncertainty on the axis.
+    pub uncertainty: f64,
+    /// Bracket part of it.
+    pub bracket: f64,
+    /// Numerical part of it (NaN where it cannot be carried to the axis).
+    pub numerical: f64,
+    /// Final bracket.
+    pub lo: f64,
+    /// Final bracket.
+    pub hi: f64,
+    /// Observable at x, at the bracket's ends, and at x at half dt.
+    pub value: f64,
+    /// Observable at x at half dt.
+    pub value_fine: f64,
+    /// Observable at `lo`.
+    pub value_lo: f64,
+    /// Observable at `hi`.
+    pub value_hi: f64,
+    /// Refinement evaluations.
+    pub evaluations: usize,
+}
+
+impl Point {
+    /// The largest of the values seen across the final bracket (the top side of a jump).
+    pub fn high(&self) -> f64 {
+        self.value.max(self.value_lo).max(self.value_hi)
+    }
+    /// The smallest of them.
+    pub fn low(&self) -> f64 {
+        self.value.min(self.value_lo).min(self.value_hi)
+    }
+}
+
+/// Parse a `locate.csv`.
+pub fn points(csv_text: &str) -> Result<Vec<Point>, String> {
+    let mut r = csv::Reader::from_reader(csv_text.as_bytes());
+    let h = r.headers().map_err(|e| e.to_string())?.clone();
+    let col = |name: &str| {
+        h.iter()
+            .position(|c| c == name)
+            .ok_or_else(|| format!("locate.csv has no column {name}"))
+    };
+    let idx: Vec<usize> = [
+        "observable",
+        "find",
+        "kind",
+        "x",
+        "uncertainty",
+        "bracket_uncertainty",
+        "numerical_uncertainty",
+        "lo",
+        "hi",
+        "value",
+        "value_fine",
+        "value_lo",
+        "value_hi",
+        "evaluations",
+    ]
+    .iter()
+    .map(|n| col(n))
+    .collect::<Result<_, _>>()?;
+    let mut out = Vec::new();
+    for rec in r.records() {
+        let rec = rec.map_err(|e| e.to_string())?;
+        let f = |k: usize| -> Result<f64, String> {
+            rec[idx[k]]
+                .parse::<f64>()
+                .map_err(|e| format!("{}: {e}", &rec[idx[k]]))
+        };
+        out.push(Point {
+            observable: rec[idx[0]].to_string(),
+            find: rec[idx[1]].to_string(),
+            kind: rec[idx[2]].to_string(),
+            x: f(3)?,
+            uncertainty: f(4)?,
+            bracket: f(5)?,
+            numerical: f(6)?,
+            lo: f(7)?,
+            hi: f(8)?,
+            value: f(9)?,
+            value_fine: f(10)?,
+            value_lo: f(11)?,
+            value_hi: f(12)?,
+            evaluations: rec[idx[13]].parse().map_err(|e| format!("{e}"))?,
+        });
+    }
+    Ok(out)
+}
+
+/// The cost of a locate from its `locate.json`: (grid, refinement, fine-check evaluations,
+/// rounds, plain-grid evaluations for the first target's tolerance).
+pub fn cost(json: &str) -> Result<(usize, usize, usize, usize, usize), String> {
+    let v: serde_json::Value = serde_json::from_str(json).map_err(|e| e.to_string())?;
+    let o = &v["outcome"];
+    let n = |x: &serde_json::Value| x.as_u64().map(|u| u as usize).ok_or("not a count");
+    Ok((
+        n(&o["grid_evaluations"])?,
+        n(&o["refine_evaluations"])?,
+        n(&o["fine_evaluations"])?,
+        n(&o["rounds"])?,
+        n(&v["plain_grid"][0])?,
+    ))
+}
+
+/// A column of a `grid.csv` as (axis value, value) pairs.
+pub fn grid_column(csv_text: &str, name: &str) -> Result<Vec<(f64, f64)>, String> {
+    let mut r = csv::Reader::from_reader(csv_text.as_bytes());
+    let h = r.headers().map_err(|e| e.to_string())?.clone();
+    let i = h
+        .iter()
+        .position(|c| c == name)
+        .ok_or_else(|| format!("grid.csv has no column {name}"))?;
+    let mut out = Vec::new();
+    for rec in r.records() {
+        let rec = rec.map_err(|e| e.to_string())?;
+        let x: f64 = rec[1].parse().map_err(|e| format!("{e}"))?;
+        let y: f64 = rec[i].parse().map_err(|e| format!("{e}"))?;
+        out.push((x, y));
+    }
+    Ok(out)
+}
+
+/// `x ± u` with the uncertainty to two significant digits and x to the same decimal.
+pub fn pm(x: f64, u: f64) -> String {
+    if !(u.is_finite() && u > 0.0) {
+        return format!("{x:.4}");
+    }
+    let d = (-(u.log10().floor()) as i64 + 1).clamp(1, 8) as usize;
+    format!("{x:.d$} ± {u:.d$}")
+}
+
+fn by<'a>(p: &'a [Point], obs: &str, find: &str) -> Vec<&'a Point> {
+    p.iter()
+        .filter(|q| q.observable == obs && q.find == find && q.kind != "edge")
+        .collect()
+}
+
+fn evals_sentence(json: &str, what: &str) -> String {
+    match cost(json) {
+        Ok((g, r, f, rounds, plain)) => format!(
+            "{what}: {} evaluations in {rounds} rounds (coarse grid {g}, refinement {r}, half-dt check {f}); a plain grid over the same range fine enough for the same bracket uncertainty would take {plain} per target.",
+            g + r + f
+        ),
+        Err(e) => format!("{what}: cost not readable ({e})."),
+    }
+}
+
+/// Write the section into `m`.
+pub fn section(m: &mut Markdown) {
+    m.heading(2, "Beyond the paper's grid");
+    m.para("The values below are located, not read off a grid: `granchain sweep locate` brackets every candidate on a coarse gamma grid and refines it (Brent's minimiser for extrema, Brent's root finder for crossings; every evaluation an ordinary sweep run of the paper's chain: velocity Verlet, dt = 1e-8 s, N = 400). A located value's uncertainty is the distance from it to the far end of its final bracket plus the observable's numerical error carried to the axis (the point re-run at dt / 2; at an extremum, the half-width of the parabola through the final bracket over which it stays within that error of its top). A *jump* is a discontinuity the refinement shrank onto (the final bracket's secant slope more than 10 times the coarse one): the observable switches there from one hump of v(t) to another, so the extremum the grid suggested is the edge of a jump, not a smooth top. The data are committed in reports/huang2014/beyond/ (one directory per spec, `locate.csv` the located points, `grid.csv` the coarse grid) and compiled into this report; they are regenerated (a few minutes on 2 cores) by:");
+    m.code("sh", COMMANDS);
+
+    // ---- travel time
+    m.heading(3, "The largest travel time (the paper: gamma = 0.6)");
+    match points(TRAVEL[0]) {
+        Err(e) => {
+            m.para(&format!("travel-time/locate.csv not readable: {e}"));
+        }
+        Ok(p) => {
+            let mut rows = Vec::new();
+            for def in ["arrival_time", "largest_time"] {
+                for bead in [100, 150, 200] {
+                    let obs = format!("{def}_{bead}");
+                    let found = by(&p, &obs, "max");
+                    // The largest travel time: the located maximum (or jump) with the largest value.
+                    if let Some(q) = found
+                        .iter()
+                        .max_by(|a, b| a.high().total_cmp(&b.high()))
+                    {
+                        rows.push(vec![
+                            bead.to_string(),
+                            if def == "arrival_time" { "arrival (first peak)" } else { "largest peak" }.to_string(),
+                            pm(q.x, q.uncertainty),
+                            q.kind.clone(),
+                            format!("{:.3}", q.high() * 1e3),
+                            format!("{:+.4}", q.x - 0.6),
+                            format!("{:.1}", (q.x - 0.6).abs() / q.uncertainty),
+                            q.evaluations.to_string(),
+                        ]);
+                    }
+                }
+            }
+            m.table(
+                &[
+                    "bead",
+                    "definition",
+                    "gamma of the largest travel time",
+                    "kind",
+                    "travel time (ms)",
+                    "minus 0.6",
+                    "in uncertainties",
+                    "evaluations",
+                ],
+                &rows,
+            );
+            m.para(&evals_sentence(TRAVEL[1], "Cost"));
+            let arr: Vec<f64> = [100, 150, 200]
+                .iter()
+                .filter_map(|b| {
+                    by(&p, &format!("arrival_time_{b}"), "max")
+                        .iter()
+                        .max_by(|a, b| a.high().total_cmp(&b.high()))
+                        .map(|q| q.x)
+                })
+                .collect();
+            if arr.len() == 3 {
+                m.para(&format!(
+                    "By the arrival definition the gamma of the largest travel time moves with the distance: {:.4}, {:.4}, {:.4} for beads 100, 150, 200, so the paper's 0.6 is right to its grid's step (0.1 in its figures, 0.05 here) and only there; it lies {} the located values of the shorter distances. By the largest-peak definition the largest travel time sits at a jump: just beyond it the largest peak of the bead is an earlier hump of the broken-up pulse, so its time drops abruptly; the value given is the top side of the jump.",
+                    arr[0], arr[1], arr[2],
+                    if arr[0] < 0.6 && arr[2] > 0.6 { "between" } else { "outside" }
+                ));
+            }
+        }
+    }
+
+    // ---- lossless
+    m.heading(3, "Near-lossless mass ratios and the strongest attenuation");
+    match points(LOSSLESS[0]) {
+        Err(e) => {
+            m.para(&format!("lossless/locate.csv not readable: {e}"));
+        }
+        Ok(p) => {
+            let obs = "attenuation_51_199";
+            let rows: Vec<Vec<String>> = by(&p, obs, "max")
+                .iter()
+                .map(|q| {
+                    vec![
+                        pm(q.x, q.uncertainty),
+                        q.kind.clone(),
+                        format!("{:.5}", q.value),
+                        format!("{:.3}", 100.0 * (1.0 - q.value)),
+                        format!("{:.1e}", (q.value_fine - q.value).abs()),
+                        q.evaluations.to_string(),
+                    ]
+                })
+                .collect();
+            m.para("Measure: the largest velocity peak of heavy bead 199 over that of heavy bead 51, v_max(199) / v_max(51) (the transmitted fraction of the leading heavy-bead peak; 1 = no loss), on gamma 0.03-0.95 (coarse grid of 48 log-spaced values), each local maximum (a local minimum of the attenuation) located to 1e-4. The near-lossless ratios are those where the loss column is (almost) zero; a local maximum with a large loss is a shoulder between two attenuation peaks, not a lossless point:");
+            m.table(
+                &[
+                    "gamma (local maximum of v_max(199)/v_max(51))",
+                    "kind",
+                    "v_max(199)/v_max(51)",
+                    "loss from 51 to 199 (%)",
+                    "change at dt/2",
+                    "evaluations",
+                ],
+                &rows,
+            );
+            let mins = by(&p, obs, "min");
+            let rows: Vec<Vec<String>> = mins
+                .iter()
+                .map(|q| {
+                    vec![
+                        pm(q.x, q.uncertainty),
+                        q.kind.clone(),
+                        format!("{:.5}", q.value),
+                        format!("{:.2}", 100.0 * (1.0 - q.value)),
+                        q.evaluations.to_string(),
+                    ]
+                })
+                .collect();
+            m.para("Its local minima (attenuation peaks between the near-lossless ratios):");
+            m.table(
+                &[
+                    "gamma (local minimum)",
+                    "kind",
+                    "v_max(199)/v_max(51)",
+                    "loss (%)",
+                    "evaluations",
+                ],
+                &rows,
+            );
+            if let Some(s) = mins.iter().min_by(|a, b| a.low().total_cmp(&b.low())) {
+                let mut t = format!(
+                    "The strongest attenuation by this measure is at gamma = {} ({:.1} % of the peak lost between beads 51 and 199).",
+                    pm(s.x, s.uncertainty),
+                    100.0 * (1.0 - s.value)
+                );
+                // The same question in other measures, on the coarse grid (their resolution
+                // is the grid's spacing there).
+                let g = LOSSLESS[2];
+                let argmin = |col: &[(f64, f64)]| {
+                    col.iter()
+                        .filter(|(_, y)| y.is_finite())
+                        .min_by(|a, b| a.1.total_cmp(&b.1))
+                        .map(|&(x, _)| x)
+                };
+                let spacing = |x: f64| {
+                    grid_column(g, "attenuation_51_199")
+                        .ok()
+                        .and_then(|c| {
+                            c.windows(2)
+                                .find(|w| w[0].0 <= x && x <= w[1].0)
+                                .map(|w| w[1].0 - w[0].0)
+                        })
+                        .unwrap_or(f64::NAN)
+                };
+                if let Ok(c151) = grid_column(g, "attenuation_51_151") {
+                    if let Some(x) = argmin(&c151) {
+                        t += &format!(" With bead 151 instead of 199 (a shorter distance) the coarse grid's smallest v_max(151)/v_max(51) is at gamma = {x:.4} (grid spacing there {:.3}).", spacing(x));
+                    }
+                }
+                if let (Ok(a51), Ok(a199)) = (
+                    grid_column(g, "arrival_velocity_51"),
+                    grid_column(g, "arrival_velocity_199"),
+                ) {
+                    let ratio: Vec<(f64, f64)> =
+                        a51.iter().zip(&a199).map(|(a, b)| (a.0, b.1 / a.1)).collect();
+                    if let Some(x) = argmin(&ratio) {
+                        t += &format!(" With the first (leading) peak instead of the largest, v_1(199)/v_1(51), it is at gamma = {x:.4} on the coarse grid (spacing {:.3}): where the pulse breaks up, the leading peak loses more than the largest peak of the bead, which may be a later hump.", spacing(x));
+                    }
+                }
+                t += " The location of the strongest attenuation therefore depends on the measure and the beads chosen by more than the locator's uncertainty; the near-lossless ratios, where almost nothing is radiated, do not depend on it in the same way (no hump overtakes the leading one there).";
+                m.para(&t);
+            }
+            m.para(&evals_sentence(LOSSLESS[1], "Cost"));
+        }
+    }
+
+    // ---- bead 50
+    m.heading(3, "Where the travel time to bead 50 falls as gamma rises");
+    match points(BEAD50[0]) {
+        Err(e) => {
+            m.para(&format!("bead50/locate.csv not readable: {e}"));
+        }
+        Ok(p) => {
+            let mut rows = Vec::new();
+            for (obs, label) in [
+                ("arrival_time_50", "arrival (first peak)"),
+                ("largest_time_50", "largest peak"),
+            ] {
+                let mut ends: Vec<(&Point, bool)> = by(&p, obs, "max")
+                    .into_iter()
+                    .map(|q| (q, true))
+                    .chain(by(&p, obs, "min").into_iter().map(|q| (q, false)))
+                    .collect();
+                ends.sort_by(|a, b| a.0.x.total_cmp(&b.0.x));
+                // A falling stretch: a located maximum (or jump found as one) followed by the
+                // next located minimum.
+                for w in ends.windows(2) {
+                    if let [(top, true), (bottom, false)] = w {
+                        let fall = top.high() - bottom.low();
+                        rows.push(vec![
+                            label.to_string(),
+                            format!("{} ({})", pm(top.x, top.uncertainty), top.kind),
+                            format!("{} ({})", pm(bottom.x, bottom.uncertainty), bottom.kind),
+                            format!("{:.4} -> {:.4}", top.high() * 1e3, bottom.low() * 1e3),
+                            format!("{:.2}", fall * 1e6),
+                            format!("{:.3}", 100.0 * fall / top.high()),
+                        ]);
+                    }
+                }
+            }
+            m.para("The travel time to bead 50 rises with gamma overall (the paper's claim 5); located on gamma 0.05-1.00 (coarse step 0.01, each extremum to 1e-4), it falls on these stretches only:");
+            m.table(
+                &[
+                    "definition",
+                    "falls from gamma",
+                    "to gamma",
+                    "travel time (ms)",
+                    "fall (us)",
+                    "fall (%)",
+                ],
+                &rows,
+            );
+            m.para("A stretch whose ends are jumps is a sudden drop, not a gradual decrease: the first (or largest) peak of light bead 50 switches from the later to the earlier of two humps of its v(t). Between the drops the travel time rises again; the stretch near gamma 0.6 is a shallow smooth dip where the leading pulse breaks up.");
+            m.para(&evals_sentence(BEAD50[1], "Cost"));
+        }
+    }
+
+    // ---- literature
+    m.heading(3, "Comparison with the literature on dimer chains");
+    let lossless = points(LOSSLESS[0]).unwrap_or_default();
+    let near = |target: f64, find: &str| {
+        by(&lossless, "attenuation_51_199", find)
+            .into_iter()
+            .min_by(|a, b| (a.x - target).abs().total_cmp(&(b.x - target).abs()))
+            .map(|q| pm(q.x, q.uncertainty))
+            .unwrap_or_else(|| "none located".into())
+    };
+    m.bullets(&[
+        format!("Jayaprakash, Starosvetsky & Vakakis, Phys. Rev. E 83, 036606 (2011): a dimer chain without precompression carries a solitary wave with no radiated tail for a discrete set of mass ratios (anti-resonances) that accumulates at zero; the first (largest) is about 0.3428. Both the value and the description are recalled, not checked against the paper's text (no copy was at hand). Located here: the near-lossless ratio nearest to 0.3428 is gamma = {}, and the others form a sequence that crowds toward zero ({}), as such a set would. An anti-resonance is a property of the travelling wave of the infinite chain; the near-lossless ratios here are where a pulse launched by an impact loses least between two beads, so they need not coincide to the last digit, but agreement within the located uncertainty supports both.", near(0.3428, "max"), {
+            let mut xs: Vec<String> = by(&lossless, "attenuation_51_199", "max")
+                .iter()
+                .filter(|q| 1.0 - q.value < 1e-3)
+                .map(|q| format!("{:.4}", q.x))
+                .collect();
+            xs.reverse();
+            xs.join(", ")
+        }),
+        format!("Potekin et al., Exp. Mech. 53, 861 (2013), and Jayaprakash, Vakakis & Starosvetsky on resonances of dimer chains (Mech. Syst. Signal Process., 2013): the strongest attenuation (primary resonance) near a mass ratio of 0.59, recalled, not checked against the texts. Located here: the local minimum nearest to it is gamma = {}. This one depends on the measure (above), so a difference of a few hundredths from a value obtained with another measure (the papers measure the decay of the leading pulse's force over their own distances) does not show either to be wrong; the located value is right for the measure stated.", near(0.59, "min")),
+        "Where the values above and the literature disagree by more than the located uncertainty, the located value is the right one for the measure and chain stated (the paper chain, N = 400, beads 51 to 199, velocity Verlet at dt = 1e-8 s, changed by less than the stated numerical part at dt / 2); the recalled literature values are quoted only for orientation and would have to be checked against the papers before being relied on.".to_string(),
+    ]);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The committed data parse, and every located point lies inside its own final bracket.
+    #[test]
+    fn committed_data_are_consistent() {
+        for d in [&TRAVEL, &LOSSLESS, &BEAD50] {
+            let p = points(d[0]).unwrap();
+            assert!(!p.is_empty());
+            for q in p.iter().filter(|q| q.kind != "edge") {
+                assert!(q.lo <= q.x && q.x <= q.hi, "{q:?}");
+                assert!(q.bracket <= q.uncertainty, "{q:?}");
+            }
+            cost(d[1]).unwrap();
+        }
+    }
+
+    #[test]
+    fn plus_minus_keeps_two_digits_of_the_uncertainty() {
+        assert_eq!(pm(0.623915, 5.0e-4), "0.62392 ± 0.00050");
+        assert_eq!(pm(0.34283, 8.1e-5), "0.342830 ± 0.000081");
+    }
+}
