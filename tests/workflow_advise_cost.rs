@@ -32,7 +32,13 @@ fn same_question_same_answer() {
     c.chain.gamma = 0.1;
     c.stop.peak_passed_bead = Some(30);
     let r = c.resolve().unwrap();
-    let names = ["velocity-verlet", "forest-ruth", "pefrl", "pefrl-velocity", "dopri5"];
+    let names = [
+        "velocity-verlet",
+        "forest-ruth",
+        "pefrl",
+        "pefrl-velocity",
+        "dopri5",
+    ];
     let o = AdviseOptions {
         tol: 1e-6,
         observable: Observable::Arrival,
@@ -51,7 +57,11 @@ fn same_question_same_answer() {
     assert_eq!(ja, jb, "two runs of the same question differ beyond timing");
     // The choice is the least modelled cost among the recommendable candidates, and the cost
     // is the predicted evaluations times the method's fixed cost per evaluation.
-    let ok: Vec<_> = a.candidates.iter().filter(|p| p.problem.is_empty()).collect();
+    let ok: Vec<_> = a
+        .candidates
+        .iter()
+        .filter(|p| p.problem.is_empty())
+        .collect();
     let least = ok
         .iter()
         .map(|p| p.predicted_cost)

@@ -108,8 +108,14 @@ fn interrupted_locate_resumes_without_repeating_an_evaluation() {
     let want = std::fs::read(reference.join("locate.csv")).unwrap();
     let csv = String::from_utf8_lossy(&want).into_owned();
     // Both targets have an interior extremum on this grid, refined past the grid.
-    assert!(csv.contains(",maximum,") && csv.contains(",minimum,"), "{csv}");
-    assert!(total > 7 + 4, "{total} evaluations: the refinement must take some rounds");
+    assert!(
+        csv.contains(",maximum,") && csv.contains(",minimum,"),
+        "{csv}"
+    );
+    assert!(
+        total > 7 + 4,
+        "{total} evaluations: the refinement must take some rounds"
+    );
 
     let dir = tmp.path().join("crashed");
     // A crash inside the coarse round, after its 3rd result (2 workers: 3 or 4 written).
@@ -118,9 +124,16 @@ fn interrupted_locate_resumes_without_repeating_an_evaluation() {
     let after_first = task_files(&dir).len();
     assert!((3..=4).contains(&after_first), "{after_first} results");
     // A crash between rounds: rounds 0-3 complete, round 4 never started.
-    let o = run(&spec, &dir, &[("GRANCHAIN_TEST_LOCATE_ABORT_AT_ROUND", "4")]);
+    let o = run(
+        &spec,
+        &dir,
+        &[("GRANCHAIN_TEST_LOCATE_ABORT_AT_ROUND", "4")],
+    );
     assert!(!o.status.success(), "the hook must abort: {}", text(&o));
-    assert!(!dir.join("locate.csv").exists(), "no result from a crashed locate");
+    assert!(
+        !dir.join("locate.csv").exists(),
+        "no result from a crashed locate"
+    );
     assert!(!dir.join("round-004").exists());
     let before = task_files(&dir);
     assert!(before.len() > after_first && before.len() < total);
@@ -151,22 +164,69 @@ fn bad_targets_are_rejected_before_any_task_runs() {
     let o = c
         .args(["sweep", "locate", spec.to_str().unwrap(), "--out"])
         .arg(&out)
-        .args(["--observable", "arrival_time_61", "--find", "max", "--tol", "1e-3"])
+        .args([
+            "--observable",
+            "arrival_time_61",
+            "--find",
+            "max",
+            "--tol",
+            "1e-3",
+        ])
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     assert!(
-        text(&o).contains("arrival_time_61: not among the spec's observables; did you mean `arrival_time_60`?"),
+        text(&o).contains(
+            "arrival_time_61: not among the spec's observables; did you mean `arrival_time_60`?"
+        ),
         "{}",
         text(&o)
     );
     let o = granchain()
         .args(["sweep", "locate", spec.to_str().unwrap(), "--out"])
         .arg(&out)
-        .args(["--observable", "arrival_time_60", "--find", "top", "--tol", "1e-3"])
+        .args([
+            "--observable",
+            "arrival_time_60",
+            "--find",
+            "top",
+            "--tol",
+            "1e-3",
+        ])
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
-    assert!(text(&o).contains("--find top: must be max, min or level=VALUE"), "{}", text(&o));
+    assert!(
+        text(&o).contains("--find top: must be max, min or level=VALUE"),
+        "{}",
+        text(&o)
+    );
     assert!(task_files(&out).is_empty());
+}
+
+/// The report's "Beyond the paper's grid" section takes its numbers from the committed located
+/// data: re-derive the gamma of the largest arrival time at bead 200 (value and uncertainty)
+/// from reports/huang2014/beyond/travel-time/locate.csv and find it in report.md.
+#[test]
+fn report_section_numbers_come_from_the_committed_locate() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let csv = std::fs::read_to_string(root.join("reports/huang2014/beyond/travel-time/locate.csv"))
+        .unwrap();
+    let mut lines = csv.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| head.iter().position(|c| *c == n).unwrap();
+    let (obs, kind, x, u) = (col("observable"), col("kind"), col("x"), col("uncertainty"));
+    let row: Vec<&str> = lines
+        .map(|l| l.split(',').collect::<Vec<&str>>())
+        .find(|r| r[obs] == "arrival_time_200" && r[kind] == "maximum")
+        .expect("a located maximum of arrival_time_200");
+    let x: f64 = row[x].parse().unwrap();
+    let u: f64 = row[u].parse().unwrap();
+    // Two significant digits of the uncertainty, the value to the same decimal.
+    let d = (1.0 - u.log10().floor()) as usize;
+    let cell = format!("| 200 | arrival (first peak) | {x:.d$} ± {u:.d$} | maximum |");
+    let report = std::fs::read_to_string(root.join("reports/huang2014/report.md")).unwrap();
+    assert!(report.contains(&cell), "report.md lacks `{cell}`");
+    // And it is located: inside the paper's grid step around 0.6, to better than 1e-3.
+    assert!((x - 0.6).abs() < 0.05 && u <= 1.1e-3, "{x} ± {u}");
 }

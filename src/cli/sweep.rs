@@ -164,10 +164,11 @@ fn cmd_locate(a: LocateArgs) -> Result<(), Failure> {
     let spec = crate::sweep::spec::Spec::load(&a.spec).map_err(Failure::input)?;
     let mut targets = Vec::new();
     if let Some(obs) = &a.observable {
-        let find = locate_run::parse_find(a.find.as_deref().unwrap_or("max")).map_err(Failure::input)?;
-        let tol = a
-            .tol
-            .ok_or_else(|| Failure::input("--observable needs --tol T (the tolerance on the axis)"))?;
+        let find =
+            locate_run::parse_find(a.find.as_deref().unwrap_or("max")).map_err(Failure::input)?;
+        let tol = a.tol.ok_or_else(|| {
+            Failure::input("--observable needs --tol T (the tolerance on the axis)")
+        })?;
         targets.push(Target {
             observable: obs.clone(),
             find,

@@ -670,7 +670,10 @@ pub fn redraw(dir: &Path, title: &str, targets: &[f64]) -> Result<Vec<String>, s
     let refs = read("reference.csv")?;
     let floor = {
         let mut r = csv::Reader::from_reader(refs.as_bytes());
-        let h = r.headers().map_err(|e| bad("reference.csv", e.to_string()))?.clone();
+        let h = r
+            .headers()
+            .map_err(|e| bad("reference.csv", e.to_string()))?
+            .clone();
         let i = h
             .iter()
             .position(|c| c == "uncertainty_arrival")
@@ -711,10 +714,15 @@ pub fn redraw(dir: &Path, title: &str, targets: &[f64]) -> Result<Vec<String>, s
                 })
                 .collect();
             let best = cands.iter().min_by(|a, b| a.cpu.total_cmp(&b.cpu)).cloned();
-            let fewest = cands.iter().min_by(|a, b| a.evals.total_cmp(&b.evals)).cloned();
+            let fewest = cands
+                .iter()
+                .min_by(|a, b| a.evals.total_cmp(&b.evals))
+                .cloned();
             Winner {
                 target: eps,
-                fewest_evals: fewest.as_ref().map(|c| format!("{} ({:.2e})", c.method, c.evals)),
+                fewest_evals: fewest
+                    .as_ref()
+                    .map(|c| format!("{} ({:.2e})", c.method, c.evals)),
                 fewest,
                 best,
                 confirmed: None,

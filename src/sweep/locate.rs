@@ -651,8 +651,12 @@ fn brackets(o: &Options, values: &[Vec<f64>]) -> (Vec<Bracket>, Vec<Located>) {
                     // Strictly below the left neighbour, not above the right one: a plateau of
                     // equal values gives one bracket, at its left end.
                     if m < l && m <= r {
-                        let slope =
-                            secant(g[i - 1], f[i - 1], g[i], f[i]).max(secant(g[i], f[i], g[i + 1], f[i + 1]));
+                        let slope = secant(g[i - 1], f[i - 1], g[i], f[i]).max(secant(
+                            g[i],
+                            f[i],
+                            g[i + 1],
+                            f[i + 1],
+                        ));
                         out.push(Bracket {
                             target: t,
                             kind,
@@ -738,10 +742,7 @@ fn brackets(o: &Options, values: &[Vec<f64>]) -> (Vec<Bracket>, Vec<Located>) {
 /// Locate every target's extrema or crossings: the grid, refinement rounds until every
 /// bracket meets its tolerance, then (with [`Options::fine_check`]) one round at the finer
 /// setting. Rounds evaluate distinct points only: a point asked for twice is evaluated once.
-pub fn locate<V: Evaluate>(
-    o: &Options,
-    eval: &mut V,
-) -> Result<Outcome, LocateError<V::Error>> {
+pub fn locate<V: Evaluate>(o: &Options, eval: &mut V) -> Result<Outcome, LocateError<V::Error>> {
     check_input(o)?;
     let nt = o.targets.len();
     let mut call = |pts: &[f64], fine: bool| -> Result<Vec<Vec<f64>>, LocateError<V::Error>> {
@@ -844,7 +845,10 @@ pub fn locate<V: Evaluate>(
             fine_evaluations = xs.len();
             rounds += 1;
             for p in points.iter_mut().filter(|p| p.kind != Kind::Unconverged) {
-                let i = xs.iter().position(|x| x.to_bits() == p.x.to_bits()).unwrap();
+                let i = xs
+                    .iter()
+                    .position(|x| x.to_bits() == p.x.to_bits())
+                    .unwrap();
                 p.value_fine = v[i][p.target];
                 p.numerical_uncertainty = numerical(p);
             }
@@ -1003,8 +1007,12 @@ mod tests {
         // sin(2 pi x) on [0, 2.2): maxima at 0.25 and 1.25; x^3/100 moves them slightly:
         // f'(x) = 2 pi cos(2 pi x) + 3x^2/100 = 0 solved by Newton below.
         let f = |x: f64| (2.0 * std::f64::consts::PI * x).sin() + x.powi(3) / 100.0;
-        let fp = |x: f64| 2.0 * std::f64::consts::PI * (2.0 * std::f64::consts::PI * x).cos() + 0.03 * x * x;
-        let fpp = |x: f64| -4.0 * std::f64::consts::PI.powi(2) * (2.0 * std::f64::consts::PI * x).sin() + 0.06 * x;
+        let fp = |x: f64| {
+            2.0 * std::f64::consts::PI * (2.0 * std::f64::consts::PI * x).cos() + 0.03 * x * x
+        };
+        let fpp = |x: f64| {
+            -4.0 * std::f64::consts::PI.powi(2) * (2.0 * std::f64::consts::PI * x).sin() + 0.06 * x
+        };
         let truth = |mut x: f64| {
             for _ in 0..50 {
                 x -= fp(x) / fpp(x);
@@ -1013,7 +1021,11 @@ mod tests {
         };
         let tol = 1e-6;
         let (out, calls) = run(f, grid(0.0, 2.2, 12), Find::Maxima, tol);
-        let max: Vec<&Located> = out.points.iter().filter(|p| p.kind == Kind::Maximum).collect();
+        let max: Vec<&Located> = out
+            .points
+            .iter()
+            .filter(|p| p.kind == Kind::Maximum)
+            .collect();
         assert_eq!(max.len(), 2, "{:?}", out.points);
         for (p, guess) in max.iter().zip([0.25, 1.25]) {
             let t = truth(guess);
@@ -1038,7 +1050,10 @@ mod tests {
             );
         }
         // The right end (2.2 > 2.0 + 1/4 - ...) rises toward the next maximum: an edge.
-        assert!(out.points.iter().any(|p| p.kind == Kind::Edge && p.x == 2.2));
+        assert!(out
+            .points
+            .iter()
+            .any(|p| p.kind == Kind::Edge && p.x == 2.2));
         assert_eq!(
             calls,
             out.grid_evaluations + out.refine_evaluations + out.fine_evaluations
@@ -1057,7 +1072,10 @@ mod tests {
         assert_eq!(out.points.len(), 1, "{:?}", out.points);
         let p = &out.points[0];
         assert_eq!(p.kind, Kind::Minimum);
-        assert!(p.lo <= x0 && x0 <= p.hi && p.bracket_uncertainty <= tol, "{p:?}");
+        assert!(
+            p.lo <= x0 && x0 <= p.hi && p.bracket_uncertainty <= tol,
+            "{p:?}"
+        );
         let g = golden_count(p.coarse_hi - p.coarse_lo, tol);
         assert!(
             p.evaluations <= g + 6,
@@ -1080,13 +1098,20 @@ mod tests {
         assert_eq!(interior.len(), 1, "{:?}", out.points);
         let p = interior[0];
         assert_eq!(p.kind, Kind::Jump, "{p:?}");
-        assert!(p.lo <= xj && xj <= p.hi && p.hi - p.lo <= 2.0 * tol, "{p:?}");
+        assert!(
+            p.lo <= xj && xj <= p.hi && p.hi - p.lo <= 2.0 * tol,
+            "{p:?}"
+        );
         // The step across the final bracket is the jump's 0.5.
         assert!((p.value - p.value_hi - 0.5).abs() < 1e-3, "{p:?}");
         // A jump is not an extremum: no axis error is carried from the observable.
         assert!(p.numerical_uncertainty.is_nan());
         // No parabola fits a jump: golden section's count, plus the final tol-sized steps.
-        assert!(p.evaluations <= golden_count(0.2, tol) + 6, "{}", p.evaluations);
+        assert!(
+            p.evaluations <= golden_count(0.2, tol) + 6,
+            "{}",
+            p.evaluations
+        );
     }
 
     /// Crossings of a level: a smooth one (Brent's secant/inverse-quadratic steps) and one
@@ -1131,7 +1156,10 @@ mod tests {
         let mut eval = |pts: &[f64], _fine: bool| -> Result<Vec<Vec<f64>>, String> {
             calls.set(calls.get() + pts.len());
             batches.set(batches.get() + 1);
-            Ok(pts.iter().map(|&x| vec![-(x - 0.3).powi(2), (x - 0.7).powi(2)]).collect())
+            Ok(pts
+                .iter()
+                .map(|&x| vec![-(x - 0.3).powi(2), (x - 0.7).powi(2)])
+                .collect())
         };
         let t = |find| Target {
             observable: "f".into(),
@@ -1141,8 +1169,16 @@ mod tests {
         let mut o = Options::new(grid(0.0, 1.0, 11), vec![t(Find::Maxima), t(Find::Minima)]);
         o.fine_check = false;
         let out = locate(&o, &mut eval).unwrap();
-        let p: Vec<f64> = out.points.iter().filter(|p| p.kind != Kind::Edge).map(|p| p.x).collect();
-        assert!((p[0] - 0.3).abs() < 1e-6 && (p[1] - 0.7).abs() < 1e-6, "{p:?}");
+        let p: Vec<f64> = out
+            .points
+            .iter()
+            .filter(|p| p.kind != Kind::Edge)
+            .map(|p| p.x)
+            .collect();
+        assert!(
+            (p[0] - 0.3).abs() < 1e-6 && (p[1] - 0.7).abs() < 1e-6,
+            "{p:?}"
+        );
         assert_eq!(calls.get(), 11 + out.refine_evaluations);
         assert_eq!(batches.get(), out.rounds);
         // Both brackets advance in the same rounds: rounds are at most the slower one's.
@@ -1152,7 +1188,8 @@ mod tests {
 
     #[test]
     fn bad_input_is_named() {
-        let mut eval = |pts: &[f64], _| -> Result<Vec<Vec<f64>>, String> { Ok(vec![vec![0.0]; pts.len()]) };
+        let mut eval =
+            |pts: &[f64], _| -> Result<Vec<Vec<f64>>, String> { Ok(vec![vec![0.0]; pts.len()]) };
         let t = Target {
             observable: "f".into(),
             find: Find::Maxima,

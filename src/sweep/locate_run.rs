@@ -319,9 +319,8 @@ pub fn run(
         .iter()
         .map(|t| columns.iter().position(|c| *c == t.observable).unwrap())
         .collect();
-    std::fs::create_dir_all(dir).map_err(|e| {
-        LocateRunError::Run(format!("{}: cannot create: {e}", dir.display()))
-    })?;
+    std::fs::create_dir_all(dir)
+        .map_err(|e| LocateRunError::Run(format!("{}: cannot create: {e}", dir.display())))?;
     let mut round = 0usize;
     let mut ran = 0usize;
     let mut skipped = 0usize;
@@ -414,7 +413,8 @@ pub fn run(
     w("locate.csv", report.csv())?;
     // The coarse grid with every observable column of the spec (not only the targets'): what
     // the located values can be compared with in other measures.
-    let (_, _) = collect::collect(&round_dir(dir, 0)).map_err(|e| LocateRunError::Run(e.to_string()))?;
+    let (_, _) =
+        collect::collect(&round_dir(dir, 0)).map_err(|e| LocateRunError::Run(e.to_string()))?;
     let grid_csv = std::fs::read_to_string(round_dir(dir, 0).join("sweep.csv"))
         .map_err(|e| LocateRunError::Run(format!("round 0: {e}")))?;
     w("grid.csv", grid_csv)?;

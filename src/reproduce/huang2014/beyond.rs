@@ -252,7 +252,7 @@ pub fn section(m: &mut Markdown) {
                 .collect();
             if arr.len() == 3 {
                 m.para(&format!(
-                    "By the arrival definition the gamma of the largest travel time moves with the distance: {:.4}, {:.4}, {:.4} for beads 100, 150, 200, so the paper's 0.6 is right to its grid's step (0.1 in its figures, 0.05 here) and only there; it lies {} the located values of the shorter distances. By the largest-peak definition the largest travel time sits at a jump: just beyond it the largest peak of the bead is an earlier hump of the broken-up pulse, so its time drops abruptly; the value given is the top side of the jump.",
+                    "By the arrival definition the gamma of the largest travel time moves with the distance: {:.4}, {:.4}, {:.4} for beads 100, 150, 200, so the paper's 0.6 is right to its grid's step (0.1 in its figures, 0.05 here) and only there; it lies {} the located values for beads 100 and 200. By the largest-peak definition the largest travel time sits at a jump: just beyond it the largest peak of the bead is an earlier hump of the broken-up pulse, so its time drops abruptly; the value given is the top side of the jump.",
                     arr[0], arr[1], arr[2],
                     if arr[0] < 0.6 && arr[2] > 0.6 { "between" } else { "outside" }
                 ));
