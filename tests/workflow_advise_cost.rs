@@ -29,7 +29,7 @@ fn without_timing(v: &mut serde_json::Value) {
 fn same_question_same_answer() {
     let mut c = Config::default();
     c.chain.beads = 40;
-    c.chain.gamma = 0.1;
+    c.set("chain.gamma", "0.1").unwrap();
     c.stop.peak_passed_bead = Some(30);
     let r = c.resolve().unwrap();
     let names = [
