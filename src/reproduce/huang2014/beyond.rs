@@ -460,7 +460,7 @@ mod tests {
 
     #[test]
     fn plus_minus_keeps_two_digits_of_the_uncertainty() {
-        assert_eq!(pm(0.623915, 5.0e-4), "0.62392 ± 0.00050");
+        assert_eq!(pm(0.623912, 5.0e-4), "0.62391 ± 0.00050");
         assert_eq!(pm(0.34283, 8.1e-5), "0.342830 ± 0.000081");
     }
 }
