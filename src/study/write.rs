@@ -396,6 +396,9 @@ fn decades(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     })
 }
 
+/// A run's cost on a work-precision axis.
+type CostOf = fn(&Row) -> f64;
+
 const MARKERS: [Marker; 5] = [
     Marker::Circle,
     Marker::Square,
@@ -433,7 +436,7 @@ pub fn diagram_with_floor(
             names.push(r.method);
         }
     }
-    let costs: [(&str, fn(&Row) -> f64); 2] = [
+    let costs: [(&str, CostOf); 2] = [
         ("force evaluations", |r| r.force_evaluations as f64),
         ("CPU seconds", |r| r.cpu_seconds),
     ];

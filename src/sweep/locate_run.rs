@@ -432,7 +432,7 @@ pub fn run(
 }
 
 /// The located points of a target of kind `kind`, in axis order.
-pub fn points_of<'a>(r: &'a Report, target: usize, kind: Kind) -> Vec<&'a Located> {
+pub fn points_of(r: &Report, target: usize, kind: Kind) -> Vec<&Located> {
     r.outcome
         .points
         .iter()
