@@ -1,4 +1,4 @@
-//! `granchain report sweep`: plots from collected sweep results.
+//! `granchain report sweep|study`: plots from collected sweep results and study directories.
 
 use super::failure::Failure;
 use crate::sweep::plot::{plot, PlotError, PlotOptions};
@@ -22,6 +22,9 @@ pub enum ReportWhat {
     /// Damped contacts: restitution against its theory, amplitude decay, energy balance
     /// (writes reports/dissipation/ by default).
     Dissipation(ReportDissipationArgs),
+    /// Redraw a study directory's work-precision figure (panels by family, Pareto front) and
+    /// write its which-method-for-which-tolerance table, from its study.csv (runs nothing).
+    Study(ReportStudyArgs),
 }
 
 /// `granchain report dissipation` options.
@@ -30,6 +33,19 @@ pub struct ReportDissipationArgs {
     /// Output directory.
     #[arg(long, value_name = "DIR", default_value = "reports/dissipation")]
     pub out: PathBuf,
+}
+
+/// `granchain report study` options.
+#[derive(Args)]
+pub struct ReportStudyArgs {
+    /// The study directory (study.csv and reference.csv of `granchain study --out DIR`).
+    pub dir: PathBuf,
+    /// Figure title [default: the directory's name].
+    #[arg(long)]
+    pub title: Option<String>,
+    /// Accuracy targets of the table.
+    #[arg(long, value_delimiter = ',', default_value = "1e-4,1e-6,1e-8,1e-10")]
+    pub targets: Vec<f64>,
 }
 
 /// `granchain report sweep` options.
@@ -60,6 +76,20 @@ pub fn command(a: ReportArgs) -> Result<(), Failure> {
         ReportWhat::Sweep(s) => sweep(s),
         ReportWhat::Dissipation(d) => {
             crate::report::dissipation::write(&d.out).map_err(|e| Failure::run(e.to_string()))
+        }
+        ReportWhat::Study(s) => {
+            let title = s.title.unwrap_or_else(|| {
+                s.dir
+                    .file_name()
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or_default()
+            });
+            let names =
+                crate::study::write::redraw(&s.dir, &title, &s.targets).map_err(Failure::input)?;
+            for n in names {
+                println!("wrote {}", s.dir.join(n).display());
+            }
+            Ok(())
         }
     }
 }
