@@ -637,18 +637,28 @@ struct NativeRun {
     config: Config,
     method: &'static MethodInfo,
     beads: usize,
+    /// The absolute peak threshold of the run (m/s), to rebuild the peak table.
+    peak_threshold: f64,
+    /// The peak table as numpy columns, once handed out: the library's own table is then
+    /// dropped (one copy of the peaks in memory, not two) and rebuilt from these columns,
+    /// which are read-only, to write the result files.
+    peak_columns: Mutex<Option<Py<PyDict>>>,
 }
 
 #[pymethods]
 impl NativeRun {
     /// The peak table, one entry per bead: bead (1-based, int64), time, velocity, max_time,
-    /// max_velocity, onset_time (s, m/s; NaN where a bead had no peak).
+    /// max_velocity, onset_time (s, m/s; NaN where a bead had no peak); read-only arrays.
     fn peaks<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let rows = self.out.lock().unwrap().peaks.rows();
-        let n = rows.len();
+        let mut cached = self.peak_columns.lock().unwrap();
+        if let Some(d) = cached.as_ref() {
+            return Ok(d.bind(py).clone());
+        }
+        let mut out = self.out.lock().unwrap();
+        let n = out.peaks.beads().len();
         let mut cols: [Vec<f64>; 5] = std::array::from_fn(|_| Vec::with_capacity(n));
         let mut bead: Vec<i64> = Vec::with_capacity(n);
-        for r in &rows {
+        for r in out.peaks.rows() {
             bead.push(r.bead as i64);
             cols[0].push(r.time);
             cols[1].push(r.velocity);
@@ -656,13 +666,18 @@ impl NativeRun {
             cols[3].push(r.max_velocity);
             cols[4].push(r.onset_time);
         }
-        drop(rows);
         let d = PyDict::new(py);
-        d.set_item("bead", bead.into_pyarray(py))?;
-        let names = ["time", "velocity", "max_time", "max_velocity", "onset_time"];
-        for (name, c) in names.into_iter().zip(cols) {
-            d.set_item(name, c.into_pyarray(py))?;
+        let read_only = |a: &Bound<'py, PyAny>| a.getattr("flags")?.setattr("writeable", false);
+        let b = bead.into_pyarray(py).into_any();
+        read_only(&b)?;
+        d.set_item("bead", b)?;
+        for (name, c) in PEAK_COLUMNS.into_iter().zip(cols) {
+            let a = c.into_pyarray(py).into_any();
+            read_only(&a)?;
+            d.set_item(name, a)?;
         }
+        out.peaks = granchain::observe::peaks::Peaks::new(0, self.peak_threshold);
+        *cached = Some(d.clone().unbind());
         Ok(d)
     }
 
@@ -671,17 +686,14 @@ impl NativeRun {
     fn take_final_state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
         let mut out = self.out.lock().unwrap();
         let s = &mut out.final_state;
-        let n = s.x.len();
-        if n != self.beads {
+        if s.x.len() != self.beads {
             return Err(error(
                 py,
                 "GranchainError",
                 "the final state was taken already".into(),
             ));
         }
-        // summary.json reads only the bead count and the time of the final state; a zeroed
-        // vector (calloc: pages never touched) keeps the count without holding the values.
-        let x = std::mem::replace(&mut s.x, vec![0.0; n]);
+        let x = std::mem::take(&mut s.x);
         let v = std::mem::take(&mut s.v);
         let a = std::mem::take(&mut s.a);
         let t = s.t;
@@ -788,12 +800,11 @@ impl NativeRun {
 
     /// The text of summary.json.
     fn summary_json(&self, py: Python<'_>) -> PyResult<String> {
-        let out = self.out.lock().unwrap();
-        guarded(py, || {
+        self.with_whole_output(py, |out| {
             Ok(granchain::output::summary_json(
                 &self.config,
                 self.method,
-                &out,
+                out,
             ))
         })
     }
@@ -821,21 +832,65 @@ impl NativeRun {
                 dir.display()
             )));
         }
-        let out = self.out.lock().unwrap();
         let (config, method) = (&self.config, self.method);
-        let r = py.detach(|| {
-            catch_unwind(AssertUnwindSafe(|| {
-                granchain::output::write_run(&dir, config, method, &out)
-            }))
-        });
-        match r {
-            Ok(Ok(names)) => Ok(names),
-            Ok(Err(e)) => Err(PyOSError::new_err(format!(
-                "{}: cannot write results: {e}",
-                dir.display()
-            ))),
-            Err(p) => Err(internal_error(py, p)),
+        self.with_whole_output(py, |out| {
+            py.detach(|| granchain::output::write_run(&dir, config, method, out))
+                .map_err(|e| {
+                    PyOSError::new_err(format!("{}: cannot write results: {e}", dir.display()))
+                })
+        })
+    }
+}
+
+const PEAK_COLUMNS: [&str; 5] = ["time", "velocity", "max_time", "max_velocity", "onset_time"];
+
+impl NativeRun {
+    /// Call `f` with the output as the library returned it: the peak table rebuilt from the
+    /// columns handed out, and a final state of the right length (the result files read only
+    /// its bead count and time; zeroed, never-touched pages), both dropped again after.
+    fn with_whole_output<T>(
+        &self,
+        py: Python<'_>,
+        f: impl FnOnce(&RunOutput) -> PyResult<T>,
+    ) -> PyResult<T> {
+        use granchain::output::PeakRow;
+        let mut out = self.out.lock().unwrap();
+        let cached = self.peak_columns.lock().unwrap();
+        if let Some(d) = cached.as_ref() {
+            let d = d.bind(py);
+            let col = |name: &str| -> PyResult<Vec<f64>> {
+                let a = d
+                    .get_item(name)?
+                    .ok_or_else(|| PyKeyError::new_err(name.to_string()))?;
+                a.extract::<numpy::PyReadonlyArray1<f64>>()?
+                    .as_slice()
+                    .map(|s| s.to_vec())
+                    .map_err(|e| PyTypeError::new_err(e.to_string()))
+            };
+            let c: Vec<Vec<f64>> = PEAK_COLUMNS.iter().map(|n| col(n)).collect::<PyResult<_>>()?;
+            let rows = (0..c[0].len()).map(|i| PeakRow {
+                bead: i + 1,
+                time: c[0][i],
+                velocity: c[1][i],
+                max_time: c[2][i],
+                max_velocity: c[3][i],
+                onset_time: c[4][i],
+            });
+            out.peaks = granchain::observe::peaks::Peaks::from_rows(self.peak_threshold, rows);
         }
+        let taken = out.final_state.x.len() != self.beads;
+        if taken {
+            out.final_state.x = vec![0.0; self.beads];
+        }
+        let r = catch_unwind(AssertUnwindSafe(|| f(&out)))
+            .unwrap_or_else(|p| Err(internal_error(py, p)));
+        if taken {
+            out.final_state.x = Vec::new();
+        }
+        if cached.is_some() {
+            out.peaks = granchain::observe::peaks::Peaks::new(0, self.peak_threshold);
+        }
+        r
     }
 }
 
@@ -856,6 +911,7 @@ fn run(
 ) -> PyResult<NativeRun> {
     let c = with_method(config, method, dt, rtol, atol);
     let r = guarded(py, || resolve_for_run(py, &c, force))?;
+    let peak_threshold = r.observe.peak_threshold;
     let result = wait_for(py, progress.as_ref(), |t| {
         let tick = |f: f64| t.set(f);
         granchain::run::simulate(&r, Some(&tick))
@@ -871,6 +927,8 @@ fn run(
         config: c.inner,
         method: info,
         beads,
+        peak_threshold,
+        peak_columns: Mutex::new(None),
     })
 }
 

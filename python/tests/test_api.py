@@ -28,7 +28,11 @@ def test_methods_are_the_cli_table(cli):
 def test_default_is_the_paper_chain(repo):
     d = granchain.Config.default()
     paper = granchain.Config.load(repo / "validation" / "paper-chain.toml")
-    assert d.to_toml() == paper.to_toml()
+    # The file adds the series and snapshots of the paper's Figs. 2 and 3; the rest is the
+    # declared defaults.
+    for sec in ("chain", "initial", "integrator", "stop"):
+        assert d.to_dict()[sec] == paper.to_dict()[sec], sec
+    assert d["observe.series_beads"] == [] and paper["observe.series_beads"] == [31, 40, 51, 60]
     assert d["chain.kind"] == "alternating" and d["chain.gamma"] == 0.5 and d["chain.beads"] == 400
     assert d["integrator.atol"] is None
     with pytest.raises(KeyError, match="did you mean `chain.gamma`"):
@@ -55,8 +59,6 @@ def test_config_item_access_copy_pickle():
 
 def test_builders_write_the_configs_a_user_would():
     paper = granchain.Config.default()
-    paper.set("observe.series_beads", [])
-    paper.set("observe.snapshot_beads", [])
     assert granchain.alternating(400, 0.5, stop_bead=200).to_toml() == paper.to_toml()
     u = granchain.uniform(50, radius=0.01, end_time=1e-4)
     assert u["chain.kind"] == "uniform" and u["stop.end_time"] == 1e-4 and u["stop.peak_passed_bead"] is None

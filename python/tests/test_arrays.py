@@ -48,3 +48,16 @@ def test_large_arrays_wrap_the_librarys_buffers(small_path):
     # Same object on every access (read once, cached).
     assert r.peaks["time"] is r.peaks["time"]
     assert r.final_state is r.final_state
+
+
+def test_peak_columns_are_read_only_and_save_still_writes_them(tmp_path, small_path):
+    import pytest
+
+    r = granchain.run(granchain.Config.load(small_path))
+    with pytest.raises(ValueError):
+        r.peaks["time"][0] = 1.0
+    fresh = granchain.run(granchain.Config.load(small_path))
+    fresh.save(tmp_path / "before")  # the library's own table
+    r.save(tmp_path / "after")  # rebuilt from the numpy columns
+    for name in ("peaks.csv", "snapshots.csv"):
+        assert (tmp_path / "before" / name).read_bytes() == (tmp_path / "after" / name).read_bytes()

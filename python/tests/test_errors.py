@@ -49,8 +49,9 @@ def test_resolve_errors_are_listed_together_as_the_cli_does(tmp_path, cli):
     with pytest.raises(ConfigError) as e:
         granchain.run(cfg)
     assert str(e.value) == want
-    # chain.beads and chain.gamma are both named: every problem at once.
-    assert "chain.beads" in want and "chain.gamma" in want
+    # chain.beads and the stop bead it leaves out of range are both named: every problem
+    # at once, one per line.
+    assert "chain.beads" in want and "stop.peak_passed_bead" in want
     assert len(e.value.problems) >= 2
     with pytest.raises(ConfigError) as e2:
         cfg.check()
@@ -82,12 +83,12 @@ def test_unknown_method_names_the_closest(small_path):
 
 
 def test_blow_up_is_an_integration_error_with_time_bead_quantity(small_path, cli):
-    # dt 50x the stability limit: velocity Verlet is unstable and the overlap or the values
-    # explode; --force/force=True skips the a-priori refusal.
-    want = cli("run", small_path, "--dt", "2e-5", "--force", "--out", small_path.parent / "x", check=False)
+    # dt = 1e-4 s, above this chain's stability limit 4/omega_max = 8.1e-5 s: velocity
+    # Verlet is unstable and the values explode; --force/force=True skips the a-priori refusal.
+    want = cli("run", small_path, "--dt", "1e-4", "--force", "--out", small_path.parent / "x", check=False)
     assert want.returncode == 1
     with pytest.raises(IntegrationError) as e:
-        granchain.run(granchain.Config.load(small_path), dt=2e-5, force=True)
+        granchain.run(granchain.Config.load(small_path), dt=1e-4, force=True)
     err = e.value
     assert str(err) == want.stderr[len("error: "):].rstrip("\n")
     assert isinstance(err, RuntimeError) and isinstance(err, GranchainError)
@@ -118,9 +119,10 @@ def test_peak_never_arrived(small_path):
 
 
 def test_stability_refusal_is_an_input_error(small_path, cli):
-    want = _cli_message(cli("run", small_path, "--dt", "2e-5", check=False))
+    want = _cli_message(cli("run", small_path, "--dt", "1e-4", "--out", small_path.parent / "o", check=False))
+    assert "stability limit" in want
     with pytest.raises(ConfigError) as e:
-        granchain.run(granchain.Config.load(small_path), dt=2e-5)
+        granchain.run(granchain.Config.load(small_path), dt=1e-4)
     assert str(e.value) == want
 
 

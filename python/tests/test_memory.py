@@ -12,7 +12,14 @@ CHILD = textwrap.dedent(
     import numpy as np
     import granchain
 
+    import ctypes
+    libc = ctypes.CDLL("libc.so.6")
+
     def rss():
+        # Resident memory in use: malloc_trim first hands the heap's free pages back, so
+        # that memory freed during the run (the chain, the run's scratch state) is not
+        # counted as the result's.
+        libc.malloc_trim(0)
         with open("/proc/self/statm") as f:
             return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
 
@@ -37,6 +44,7 @@ def test_million_bead_result_costs_at_most_twice_its_arrays():
     out = subprocess.run([sys.executable, "-c", CHILD], capture_output=True, text=True, check=True)
     m = json.loads(out.stdout)
     print(f"RSS growth {m['delta'] / 1e6:.1f} MB for {m['nbytes'] / 1e6:.1f} MB of arrays")
-    # 9 arrays of 8 bytes per bead = 72 MB; the library keeps its peak table (for save())
-    # beside them, ~56 bytes per bead, so about 1.8x; a copy of the arrays would be 2x+.
+    # 9 arrays of 8 bytes per bead = 72 MB. The run's own state and peak table are freed or
+    # handed over (the peak table is rebuilt from the columns only to write files), so the
+    # growth is about the arrays themselves; a second copy of them would be 2x.
     assert m["delta"] <= 2 * m["nbytes"]

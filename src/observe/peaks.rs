@@ -147,6 +147,28 @@ impl Peaks {
         })
     }
 
+    /// The table back from its rows (the inverse of [`Peaks::rows`]: NaN is "no peak"), for
+    /// callers that keep a finished run's peaks as columns only and write them later (the
+    /// Python package hands them to numpy and rebuilds the table for `save`).
+    pub fn from_rows(threshold: f64, rows: impl IntoIterator<Item = PeakRow>) -> Peaks {
+        let peak = |time: f64, velocity: f64| (!time.is_nan()).then_some(Peak { time, velocity });
+        let beads = rows
+            .into_iter()
+            .map(|r| BeadPeaks {
+                first: peak(r.time, r.velocity),
+                largest: peak(r.max_time, r.max_velocity),
+                onset: (!r.onset_time.is_nan()).then_some(r.onset_time),
+            })
+            .collect();
+        let mut p = Peaks {
+            threshold,
+            beads,
+            front: 0,
+        };
+        p.advance_front();
+        p
+    }
+
     fn record(&mut self, i: usize, p: Peak) {
         let b = &mut self.beads[i];
         if b.first.is_none() && p.velocity > self.threshold {
