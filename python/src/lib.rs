@@ -322,8 +322,7 @@ fn to_toml_value(v: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
         }
     }
     if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
-        let items: PyResult<Vec<toml::Value>> =
-            v.try_iter()?.map(|x| to_toml_value(&x?)).collect();
+        let items: PyResult<Vec<toml::Value>> = v.try_iter()?.map(|x| to_toml_value(&x?)).collect();
         return Ok(toml::Value::Array(items?));
     }
     Err(PyTypeError::new_err(format!(
@@ -436,8 +435,7 @@ impl PyConfig {
     #[pyo3(signature = (text, overrides = Vec::new(), name = "<string>"))]
     fn from_toml(py: Python<'_>, text: &str, overrides: Vec<String>, name: &str) -> PyResult<Self> {
         guarded(py, || {
-            let inner =
-                Config::from_toml(text, &overrides, name).map_err(|e| load_error(py, e))?;
+            let inner = Config::from_toml(text, &overrides, name).map_err(|e| load_error(py, e))?;
             Ok(PyConfig {
                 inner,
                 source: name.to_string(),
@@ -867,7 +865,10 @@ impl NativeRun {
                     .map(|s| s.to_vec())
                     .map_err(|e| PyTypeError::new_err(e.to_string()))
             };
-            let c: Vec<Vec<f64>> = PEAK_COLUMNS.iter().map(|n| col(n)).collect::<PyResult<_>>()?;
+            let c: Vec<Vec<f64>> = PEAK_COLUMNS
+                .iter()
+                .map(|n| col(n))
+                .collect::<PyResult<_>>()?;
             let rows = (0..c[0].len()).map(|i| PeakRow {
                 bead: i + 1,
                 time: c[0][i],
@@ -941,10 +942,7 @@ fn observable(py: Python<'_>, name: &str) -> PyResult<granchain::study::observab
             let names: Vec<&str> = Observable::ALL.iter().map(|o| o.name()).collect();
             config_error(
                 py,
-                format!(
-                    "observable = \"{name}\": allowed: {}",
-                    names.join(", ")
-                ),
+                format!("observable = \"{name}\": allowed: {}", names.join(", ")),
                 &[],
             )
         })
@@ -995,13 +993,7 @@ fn advise<'py>(
         Ok((r, opts))
     })?;
     let adv = wait_for(py, progress.as_ref(), |t| advise(&r, &opts, t))?;
-    let adv = adv.map_err(|e| {
-        error(
-            py,
-            "GranchainError",
-            format!("{}: {e}", config.source),
-        )
-    })?;
+    let adv = adv.map_err(|e| error(py, "GranchainError", format!("{}: {e}", config.source)))?;
     to_json(py, &adv)
 }
 
@@ -1267,8 +1259,8 @@ fn sweep<'py>(
     d.set_item("run_failed", o.run_failed.clone())?;
     d.set_item("wall_seconds", o.wall_seconds)?;
     if selection.is_none() {
-        let (c, paths) = collect::collect(&dir)
-            .map_err(|e| error(py, "GranchainError", e.to_string()))?;
+        let (c, paths) =
+            collect::collect(&dir).map_err(|e| error(py, "GranchainError", e.to_string()))?;
         put_table(py, &d, &c)?;
         d.set_item(
             "written",
