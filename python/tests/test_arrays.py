@@ -61,3 +61,15 @@ def test_peak_columns_are_read_only_and_save_still_writes_them(tmp_path, small_p
     r.save(tmp_path / "after")  # rebuilt from the numpy columns
     for name in ("peaks.csv", "snapshots.csv"):
         assert (tmp_path / "before" / name).read_bytes() == (tmp_path / "after" / name).read_bytes()
+
+
+def test_to_pandas(small_path):
+    import pytest
+
+    pd = pytest.importorskip("pandas")
+    r = granchain.run(granchain.Config.load(small_path))
+    df = r.peaks.to_pandas()
+    assert list(df.columns) == list(granchain.Peaks.COLUMNS[1:]) and df.index.name == "bead"
+    assert df.loc[40, "time"] == r.peaks.time[39]
+    s = r.series.to_pandas()
+    assert list(s.columns) == ["v_5", "v_10", "v_15"] and s.shape == r.series.v.shape
