@@ -12,7 +12,9 @@ const STEEL: Material = Material {
     youngs_modulus: 193e9,
     poisson_ratio: 0.3,
 };
-const SIZES: [usize; 4] = [64, 256, 4096, 65536];
+/// Chain lengths: powers of two and their neighbours (a layout cliff at power-of-two sizes
+/// shows as a jump between 1000/1024 and 4000/4096/4104), and one size beyond L2.
+const SIZES: [usize; 8] = [64, 256, 1000, 1024, 4000, 4096, 4104, 65536];
 
 /// A chain in which every contact is closed: precompressed by 1000 N, with a small random-like
 /// velocity field so that the kernel does real work on every contact.
@@ -148,16 +150,246 @@ fn end_to_end(c: &mut Criterion) {
     g.finish();
 }
 
+/// The square-root bound of the machine the benches run on, at the SIMD level the kernels use
+/// (`GRANCHAIN_SIMD` caps both): every Hertz force evaluation needs one correctly rounded
+/// `d * sqrt(d)` per contact, and the vector square root is the slowest unit in the loop, so
+/// its throughput on positive data is a floor for ns per bead per evaluation.
+///
+/// - `bound/sqrt`: eight independent chains `y = sqrt(y) + 1` of vectors of the level's width
+///   on positive normal numbers (the square root of 0 is cheaper on some CPUs); one iteration
+///   is [`bound::SQRT_ROUNDS`] rounds, its throughput is in square roots.
+/// - `bound/force-loop/4000`: the bare array loop `F_i = max(u_i - u_{i+1}, 0)^{3/2}` over
+///   4000 closed contacts at the same width.
+fn bound_group(c: &mut Criterion) {
+    let level = granchain::simd::level();
+    let mut g = c.benchmark_group("bound");
+    g.throughput(Throughput::Elements(bound::sqrts_per_iter(level)));
+    g.bench_function("sqrt", |b| {
+        b.iter(|| bound::sqrt_chains(level, black_box(1.1)))
+    });
+    let n = 4000;
+    let u: Vec<f64> = (0..n + 1).map(|i| -1.6e-5 * i as f64).collect();
+    let mut f = vec![0.0; n];
+    g.throughput(Throughput::Elements(n as u64));
+    g.bench_with_input(BenchmarkId::new("force-loop", n), &n, |b, _| {
+        b.iter(|| bound::force_loop(level, black_box(&u), black_box(&mut f)))
+    });
+    g.finish();
+}
+
+mod bound {
+    use granchain::simd::Level;
+    #[cfg(target_arch = "x86_64")]
+    use std::arch::x86_64::*;
+
+    /// Rounds of the eight square-root chains per iteration of `bound/sqrt`.
+    pub const SQRT_ROUNDS: u64 = 1000;
+
+    /// Doubles per vector at `level`.
+    pub fn width(level: Level) -> u64 {
+        match level {
+            Level::Avx512 => 8,
+            Level::Avx2 => 4,
+            Level::Portable => 2,
+        }
+    }
+
+    pub fn sqrts_per_iter(level: Level) -> u64 {
+        SQRT_ROUNDS * 8 * width(level)
+    }
+
+    /// [`SQRT_ROUNDS`] rounds of eight independent `y = sqrt(y) + 1` chains (start `seed`,
+    /// converging to 2.618: positive normal numbers throughout); returns a sum to keep them.
+    pub fn sqrt_chains(level: Level, seed: f64) -> f64 {
+        #[cfg(target_arch = "x86_64")]
+        {
+            // SAFETY: the level is never above what the CPU supports (`simd::level`).
+            unsafe {
+                match level {
+                    Level::Avx512 => sqrt_chains_512(seed),
+                    Level::Avx2 => sqrt_chains_256(seed),
+                    Level::Portable => sqrt_chains_128(seed),
+                }
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            let _ = level;
+            let mut y = [0.0f64; 16];
+            for (k, yk) in y.iter_mut().enumerate() {
+                *yk = seed + k as f64;
+            }
+            for _ in 0..SQRT_ROUNDS {
+                for yk in y.iter_mut() {
+                    *yk = yk.sqrt() + 1.0;
+                }
+            }
+            y.iter().sum()
+        }
+    }
+
+    macro_rules! chains {
+        ($name:ident, $feat:literal, $t:ty, $set1:ident, $sqrt:ident, $add:ident, $store:ident, $w:literal) => {
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = $feat)]
+            unsafe fn $name(seed: f64) -> f64 {
+                let one = $set1(1.0);
+                let mut y: [$t; 8] = [$set1(0.0); 8];
+                for (k, yk) in y.iter_mut().enumerate() {
+                    *yk = $set1(seed + k as f64);
+                }
+                for _ in 0..SQRT_ROUNDS {
+                    for yk in y.iter_mut() {
+                        *yk = $add($sqrt(*yk), one);
+                    }
+                }
+                let mut out = [0.0f64; $w];
+                let mut s = 0.0;
+                for yk in y {
+                    // SAFETY: `out` holds one vector.
+                    unsafe { $store(out.as_mut_ptr(), yk) };
+                    s += out.iter().sum::<f64>();
+                }
+                s
+            }
+        };
+    }
+    chains!(
+        sqrt_chains_512,
+        "avx512f",
+        __m512d,
+        _mm512_set1_pd,
+        _mm512_sqrt_pd,
+        _mm512_add_pd,
+        _mm512_storeu_pd,
+        8
+    );
+    chains!(
+        sqrt_chains_256,
+        "avx2",
+        __m256d,
+        _mm256_set1_pd,
+        _mm256_sqrt_pd,
+        _mm256_add_pd,
+        _mm256_storeu_pd,
+        4
+    );
+    chains!(
+        sqrt_chains_128,
+        "sse2",
+        __m128d,
+        _mm_set1_pd,
+        _mm_sqrt_pd,
+        _mm_add_pd,
+        _mm_storeu_pd,
+        2
+    );
+
+    /// `f_i = max(u_i - u_{i+1}, 0)^{3/2}` for `i < f.len()` (`u` one longer), compiled for
+    /// `level` (plain Rust: no FMA, so the vectoriser emits the same vector square roots).
+    pub fn force_loop(level: Level, u: &[f64], f: &mut [f64]) {
+        granchain::dispatch!(level, {
+            let m = f.len();
+            let (l, r) = (&u[..m], &u[1..m + 1]);
+            for i in 0..m {
+                let d = (l[i] - r[i]).max(0.0);
+                f[i] = d * d.sqrt();
+            }
+        })
+    }
+}
+
+/// After the run: every force and kernel bench measured in this invocation, per bead per
+/// evaluation and as a ratio to this run's `bound/sqrt` (criterion's median estimates).
+fn print_ratios(started: std::time::SystemTime) {
+    use std::path::PathBuf;
+    let root = std::env::var_os("CRITERION_HOME")
+        .map(PathBuf::from)
+        .or_else(|| {
+            std::env::var_os("CARGO_TARGET_DIR").map(|d| PathBuf::from(d).join("criterion"))
+        })
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/criterion"));
+    // Median ns per iteration of `id`, if criterion wrote it during this run.
+    let median = |id: &str| -> Option<f64> {
+        let p = root.join(id).join("new/estimates.json");
+        let fresh = std::fs::metadata(&p).ok()?.modified().ok()? >= started;
+        let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&p).ok()?).ok()?;
+        fresh
+            .then(|| v["median"]["point_estimate"].as_f64())
+            .flatten()
+    };
+    let level = granchain::simd::level();
+    let (sqrt_ns, source) =
+        match median("bound/sqrt").map(|t| t / bound::sqrts_per_iter(level) as f64) {
+            Some(t) => (t, "bound/sqrt of this run"),
+            // Filtered out: time it here (best of 200 iterations) so every run has a ratio.
+            None => {
+                let best = (0..200)
+                    .map(|_| {
+                        let t = std::time::Instant::now();
+                        black_box(bound::sqrt_chains(level, black_box(1.1)));
+                        t.elapsed().as_secs_f64() * 1e9
+                    })
+                    .fold(f64::INFINITY, f64::min);
+                (
+                    best / bound::sqrts_per_iter(level) as f64,
+                    "timed after the run",
+                )
+            }
+        };
+    println!();
+    println!(
+        "SIMD level {}; bound: {sqrt_ns:.3} ns per sqrt ({source})",
+        level.name()
+    );
+    if let Some(t) = median("bound/force-loop/4000") {
+        println!(
+            "bound/force-loop/4000: {:.3} ns per contact ({:.2}x)",
+            t / 4000.0,
+            t / 4000.0 / sqrt_ns
+        );
+    }
+    println!("| bench | ns/bead-step | evals | ns/bead/eval | / bound |");
+    println!("|---|---|---|---|---|");
+    let row = |id: String, n: usize, evals: u32| {
+        if let Some(t) = median(&id) {
+            let per = t / n as f64;
+            let pe = per / f64::from(evals);
+            println!(
+                "| {id} | {per:.3} | {evals} | {pe:.3} | {:.2}x |",
+                pe / sqrt_ns
+            );
+        }
+    };
+    for n in SIZES {
+        row(format!("force/{n}"), n, 1);
+    }
+    for m in METHODS
+        .iter()
+        .filter(|m| !m.info.adaptive && !m.info.implicit)
+    {
+        for n in SIZES {
+            row(
+                format!("kernel/{}/{n}", m.info.name),
+                n,
+                m.info.evals_per_step,
+            );
+        }
+    }
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(20).measurement_time(std::time::Duration::from_secs(2)).warm_up_time(std::time::Duration::from_millis(500));
-    targets = force_kernel, kernel_steps, mid_run_steps, end_to_end
+    targets = bound_group, force_kernel, kernel_steps, mid_run_steps, end_to_end
 }
 
 fn main() {
     // Criterion draws its charts with plotters, which this crate builds with ab_glyph: the
     // font must be registered or chart drawing panics.
     granchain::report::figure::register_font().expect("vendored font");
+    let started = std::time::SystemTime::now();
     benches();
     Criterion::default().configure_from_args().final_summary();
+    print_ratios(started);
 }

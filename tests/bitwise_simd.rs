@@ -67,7 +67,7 @@ fn messy_state(chain: &Chain) -> State {
         .collect();
     let mut a = vec![0.0; n];
     chain.accelerations(&x, &mut a);
-    State { t: 0.0, x, v, a }
+    State::new(0.0, &x, &v, &a)
 }
 
 #[test]
@@ -437,8 +437,8 @@ fn runge_kutta_engines_are_bitwise_the_textbook_passes() {
                 }
             }
             chain.accelerations(&x, &mut p.a);
-            p.x = x;
-            p.v = v;
+            p.x.copy_from_slice(&x);
+            p.v.copy_from_slice(&v);
         }
         let got = run(Box::new(RkMethod::new(
             &rk4::ENTRY.info,
@@ -488,8 +488,8 @@ fn runge_kutta_engines_are_bitwise_the_textbook_passes() {
                 }
             }
             chain.accelerations(&x, &mut p.a);
-            p.x = x;
-            p.v = v;
+            p.x.copy_from_slice(&x);
+            p.v.copy_from_slice(&v);
         }
         let got = run(Box::new(RknMethod::new(
             &rkn4::ENTRY.info,

@@ -82,7 +82,7 @@ fn counts_add_up() {
             assert!(next.t > cur.t && next.t <= t_max, "{name}: time");
             if forces || !m.interpolated() {
                 chain.accelerations(&next.x, &mut a);
-                assert_eq!(a, next.a, "{name}: next.a");
+                assert_eq!(a[..], next.a[..], "{name}: next.a");
             }
             std::mem::swap(&mut cur, &mut next);
             handed += 1;
@@ -131,7 +131,7 @@ fn counts_add_up() {
         m.step(&chain, &cur, &mut next, t_max, &mut c).unwrap();
         assert!(next.t > cur.t, "rk4-contact: time");
         chain.accelerations(&next.x, &mut a);
-        assert_eq!(a, next.a, "rk4-contact: next.a");
+        assert_eq!(a[..], next.a[..], "rk4-contact: next.a");
         std::mem::swap(&mut cur, &mut next);
     }
     assert_eq!(cur.t, t_max);

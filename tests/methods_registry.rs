@@ -126,7 +126,7 @@ fn work_counts_next_a_and_time() {
             method.step(&chain, &cur, &mut next, t_max, &mut c).unwrap();
             chain.accelerations(&next.x, &mut a);
             assert!(
-                a == next.a,
+                a[..] == next.a[..],
                 "{name}: next.a is not accelerations(next.x) at step {}",
                 c.steps
             );

@@ -56,12 +56,12 @@ fn two_body_exact(chain: &Chain, v: f64, t: f64) -> State {
     assert!(t > tc);
     let (v1, v2) = ((1.0 - s) / (1.0 + s) * v, 2.0 / (1.0 + s) * v);
     let xc = v * tc / (1.0 + s);
-    State {
+    State::new(
         t,
-        x: vec![xc + v1 * (t - tc), xc + v2 * (t - tc)],
-        v: vec![v1, v2],
-        a: vec![0.0, 0.0],
-    }
+        &[xc + v1 * (t - tc), xc + v2 * (t - tc)],
+        &[v1, v2],
+        &[0.0, 0.0],
+    )
 }
 
 fn slope_of(

@@ -3,6 +3,7 @@
 use super::material::{hertz_stiffness, wall_stiffness, Material};
 use super::{Chain, ContactLaw, Wall};
 use crate::error::{ConfigErrors, InvalidValue};
+use crate::state::{slot, PerBead};
 use std::f64::consts::PI;
 
 /// Which kind of bead makes up the first segment of a two-segment chain.
@@ -215,7 +216,7 @@ impl ChainBuilder {
                 0.0
             }
         };
-        let rest_overlap = stiffness.iter().map(|&k| rest(k)).collect();
+        let rest_overlap: Vec<f64> = stiffness.iter().map(|&k| rest(k)).collect();
         let wall = |i: usize| {
             let k = wall_stiffness(self.material[i], self.radius[i]);
             Wall {
@@ -224,13 +225,16 @@ impl ChainBuilder {
             }
         };
         Ok(Chain {
-            inv_mass: self.mass.iter().map(|m| 1.0 / m).collect(),
+            inv_mass: PerBead::from_slice(
+                &self.mass.iter().map(|m| 1.0 / m).collect::<Vec<_>>(),
+                slot::INV_MASS,
+            ),
             left_wall: self.left_wall.then(|| wall(0)),
             right_wall: self.right_wall.then(|| wall(n - 1)),
             mass: self.mass,
             radius: self.radius,
-            stiffness,
-            rest_overlap,
+            stiffness: PerBead::from_slice(&stiffness, slot::STIFFNESS),
+            rest_overlap: PerBead::from_slice(&rest_overlap, slot::REST_OVERLAP),
             law,
             precompression: f0,
         })

@@ -27,19 +27,21 @@ pub use jacobian::Tridiagonal;
 pub use law::ContactLaw;
 pub use material::Material;
 
+use crate::state::PerBead;
+
 /// A one-dimensional chain of beads with Hertz-type neighbour contacts.
 #[derive(Debug, Clone)]
 pub struct Chain {
     /// Bead masses, kg.
     pub mass: Vec<f64>,
-    /// 1 / mass, kg^-1 (the kernel multiplies).
-    pub inv_mass: Vec<f64>,
+    /// 1 / mass, kg^-1 (the kernel multiplies; placed for the kernels, `crate::state`).
+    pub inv_mass: PerBead,
     /// Bead radii, m.
     pub radius: Vec<f64>,
     /// Stiffness of contact (i, i+1), `N - 1` entries, N m^-n.
-    pub stiffness: Vec<f64>,
+    pub stiffness: PerBead,
     /// Static overlap of contact (i, i+1) at u = 0 (zero without precompression), m.
-    pub rest_overlap: Vec<f64>,
+    pub rest_overlap: PerBead,
     /// Force law shared by every contact.
     pub law: ContactLaw,
     /// Static precompression force F0, N (0: beads just touching).

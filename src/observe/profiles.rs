@@ -93,8 +93,8 @@ impl Observer for Profiles {
             self.snapshots.push(Snapshot {
                 trigger: Trigger::Time,
                 time: t,
-                x: s.x.clone(),
-                v: s.v.clone(),
+                x: s.x.to_vec(),
+                v: s.v.to_vec(),
             });
         }
         let mut k = 0;
@@ -104,8 +104,8 @@ impl Observer for Profiles {
                 self.snapshots.push(Snapshot {
                     trigger: Trigger::PeakAtBead(b + 1),
                     time: s.t,
-                    x: s.x.clone(),
-                    v: s.v.clone(),
+                    x: s.x.to_vec(),
+                    v: s.v.to_vec(),
                 });
                 self.pending_beads.remove(k);
             } else {

@@ -28,8 +28,8 @@ pub fn observed(out: &RunOutput, beads: &[usize]) -> Observed {
             .iter()
             .map(|&b| measure::arrival_velocity(out, b + 1))
             .collect(),
-        x: out.final_state.x.clone(),
-        v: out.final_state.v.clone(),
+        x: out.final_state.x.to_vec(),
+        v: out.final_state.v.to_vec(),
         energy_error: measure::energy_error(out),
     }
 }

@@ -6,7 +6,7 @@ use crate::error::RunError;
 use crate::integrators::{Counters, MethodEntry, Settings};
 use crate::observe::invariants::Limits;
 use crate::run::{self, Observe, Stop};
-use crate::state::State;
+use crate::state::{PerBead, State};
 use serde::Serialize;
 use std::time::Instant;
 
@@ -206,10 +206,10 @@ pub fn truncate(chain: &Chain, n: usize) -> Chain {
     }
     Chain {
         mass: chain.mass[..n].to_vec(),
-        inv_mass: chain.inv_mass[..n].to_vec(),
+        inv_mass: PerBead::from_slice(&chain.inv_mass[..n], chain.inv_mass.slot()),
         radius: chain.radius[..n].to_vec(),
-        stiffness: chain.stiffness[..n - 1].to_vec(),
-        rest_overlap: chain.rest_overlap[..n - 1].to_vec(),
+        stiffness: PerBead::from_slice(&chain.stiffness[..n - 1], chain.stiffness.slot()),
+        rest_overlap: PerBead::from_slice(&chain.rest_overlap[..n - 1], chain.rest_overlap.slot()),
         law: chain.law,
         precompression: chain.precompression,
         left_wall: chain.left_wall,

@@ -129,6 +129,78 @@ pub(super) fn scaled_sumsq(
     }
 }
 
+/// The end velocity and the velocity term of the error norm in one pass over the stages:
+/// `v1_j = v0_j + sum_k wb_k F_k[j]`, then `acc[j % LANES] += (sum_k we_k F_k[j] / (atol +
+/// rtol max(|v0_j|, |v1_j|)))^2`, for `j < v0.len()` (zero weights skipped). Per bead the same
+/// operations in the same order as forming `v1` stage by stage and then [`scaled_sumsq`]; it
+/// reads each stage once instead of twice.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(super) fn velocity_sumsq(
+    acc: &mut [f64; LANES],
+    v0: &[f64],
+    v1: &mut [f64],
+    fs: &[f64],
+    n: usize,
+    (wb, we): (&[f64], &[f64]),
+    atol: f64,
+    rtol: f64,
+) {
+    let b = v0.len();
+    let v1 = &mut v1[..b];
+    let full = b - b % LANES;
+    let mut c = 0;
+    while c < full {
+        let mut y = [0.0f64; LANES];
+        let mut e = [0.0f64; LANES];
+        y.copy_from_slice(&v0[c..c + LANES]);
+        for (k, &wk) in wb.iter().enumerate() {
+            if wk == 0.0 {
+                continue;
+            }
+            let fk = &fs[k * n + c..k * n + c + LANES];
+            for l in 0..LANES {
+                y[l] += wk * fk[l];
+            }
+        }
+        for (k, &wk) in we.iter().enumerate() {
+            if wk == 0.0 {
+                continue;
+            }
+            let fk = &fs[k * n + c..k * n + c + LANES];
+            for l in 0..LANES {
+                e[l] += wk * fk[l];
+            }
+        }
+        let yb0 = &v0[c..c + LANES];
+        for l in 0..LANES {
+            let sc = atol + rtol * yb0[l].abs().max(y[l].abs());
+            let q = e[l] / sc;
+            acc[l] += q * q;
+        }
+        v1[c..c + LANES].copy_from_slice(&y);
+        c += LANES;
+    }
+    for j in full..b {
+        let mut y = v0[j];
+        for (k, &wk) in wb.iter().enumerate() {
+            if wk != 0.0 {
+                y += wk * fs[k * n + j];
+            }
+        }
+        let mut e = 0.0;
+        for (k, &wk) in we.iter().enumerate() {
+            if wk != 0.0 {
+                e += wk * fs[k * n + j];
+            }
+        }
+        let sc = atol + rtol * v0[j].abs().max(y.abs());
+        let q = e / sc;
+        acc[j % LANES] += q * q;
+        v1[j] = y;
+    }
+}
+
 /// [`dense_point`]'s sweep with the weights `(wx, wv, wa)` of each stage scaled by `h^2`,
 /// `h`, 1, in blocks of `LANES` held in registers.
 #[inline(always)]

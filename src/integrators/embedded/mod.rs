@@ -299,10 +299,13 @@ impl Embedded {
             self.eval_last(chain, counters);
             let w = h * self.pair.bv[l];
             if w != 0.0 {
-                let fl = &self.fs[l * n..l * n + b];
-                for j in 0..b {
-                    self.end.v[j] += w * fl[j];
-                }
+                // Two distinct slices: the loop vectorises (no aliasing to rule out).
+                let (ev, fl) = (&mut self.end.v[..b], &self.fs[l * n..l * n + b]);
+                crate::dispatch!(crate::simd::level(), {
+                    for (e, &f) in ev.iter_mut().zip(fl) {
+                        *e += w * f;
+                    }
+                });
             }
         }
         self.end.a[..b].copy_from_slice(&self.fs[l * n..l * n + b]);

@@ -5,7 +5,7 @@
 // readable and vectorise as well as zips.
 #![allow(clippy::needless_range_loop)]
 
-use super::blocks::{scaled_sumsq, LANES, MAX_STAGES};
+use super::blocks::{scaled_sumsq, velocity_sumsq, LANES, MAX_STAGES};
 use super::Embedded;
 
 impl Embedded {
@@ -16,27 +16,21 @@ impl Embedded {
         let s = self.pair.stages();
         let (rtol, ax, av) = (self.settings.rtol, self.atol_x, self.atol_v);
         let h2 = h * h;
-        // Velocity at the end (needed for the weights) into end.v.
+        // Velocity at the end (needed for the weights) into end.v, in the same pass as the
+        // first estimate's velocity term; the last stage only when the error uses it.
         let l = s - 1;
         let last_ok = self.pair.error_uses_last();
-        let bv = &self.pair.bv;
-        for j in 0..b {
-            self.end.v[j] = self.v0[j];
-        }
-        for (k, &w) in bv.iter().enumerate() {
-            if w == 0.0 || (k == l && !last_ok) {
-                continue;
-            }
-            let w = h * w;
-            let fk = &self.fs[k * n..k * n + b];
-            for j in 0..b {
-                self.end.v[j] += w * fk[j];
+        let mut wb = [0.0f64; MAX_STAGES];
+        for (k, &w) in self.pair.bv.iter().enumerate() {
+            if w != 0.0 && (k != l || last_ok) {
+                wb[k] = h * w;
             }
         }
+        let nb = self.pair.bv.len();
         // Sum of squares in LANES fixed lanes (bead j in lane j % LANES), combined in a fixed
         // order: the same bits for any loop length beyond the non-zero beads (zeros add
         // exactly nothing), so the active region does not change the norm.
-        let est = |ex: &[f64], ev: &[f64]| -> f64 {
+        let mut est = |ex: &[f64], ev: &[f64], first: bool| -> f64 {
             let mut acc = [0.0f64; LANES];
             let (mut wx, mut wv) = ([0.0f64; MAX_STAGES], [0.0f64; MAX_STAGES]);
             for k in 0..ex.len() {
@@ -45,18 +39,32 @@ impl Embedded {
             }
             let fs = &self.fs;
             let (x0, x1) = (&self.x0[..b], &self.end.x[..b]);
-            let (v0, v1) = (&self.v0[..b], &self.end.v[..b]);
+            let v0 = &self.v0[..b];
+            let v1 = &mut self.end.v[..b];
             crate::dispatch!(crate::simd::level(), {
                 scaled_sumsq(&mut acc, x0, x1, fs, n, &wx[..ex.len()], ax, rtol);
-                scaled_sumsq(&mut acc, v0, v1, fs, n, &wv[..ev.len()], av, rtol);
+                if first {
+                    velocity_sumsq(
+                        &mut acc,
+                        v0,
+                        v1,
+                        fs,
+                        n,
+                        (&wb[..nb], &wv[..ev.len()]),
+                        av,
+                        rtol,
+                    );
+                } else {
+                    scaled_sumsq(&mut acc, v0, v1, fs, n, &wv[..ev.len()], av, rtol);
+                }
             });
             crate::chain::combine_lanes(&acc)
         };
-        let e5 = est(&self.pair.ex, &self.pair.ev);
+        let e5 = est(&self.pair.ex, &self.pair.ev, true);
         match &self.pair.e3 {
             None => (e5 / (2 * n) as f64).sqrt(),
             Some((ex3, ev3)) => {
-                let e3 = est(ex3, ev3);
+                let e3 = est(ex3, ev3, false);
                 let deno = e5 + 0.01 * e3;
                 if deno > 0.0 {
                     e5 / ((2 * n) as f64 * deno).sqrt()
