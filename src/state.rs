@@ -9,8 +9,8 @@
 //! bits match a pending store to a *different* address ("4K aliasing") waits as if it depended
 //! on it. Separately allocated arrays of a power-of-two length land a few bytes past a multiple
 //! of 4 KiB from each other (the allocator's header), so every load of one array hit the
-//! stores just made to another, and the step ran 1.6x slower at N = 1024 and 4096 than at
-//! N = 1000 or 4104.
+//! stores just made to another, and the steps slowed down markedly at power-of-two N against
+//! their neighbours (benches/README.md has the measurement).
 //!
 //! So every per-bead array is a [`PerBead`]: a slice whose first element sits at a fixed
 //! offset within a 4 KiB page chosen by its *slot*, `slot * 1344` bytes (slots 0, 1, 2 for
