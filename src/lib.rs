@@ -49,6 +49,7 @@ pub mod error;
 pub mod integrators;
 pub mod jobs;
 pub mod kernels;
+pub mod layout;
 pub mod measure;
 pub mod numerics;
 pub mod observe;

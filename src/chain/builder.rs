@@ -3,7 +3,7 @@
 use super::material::{hertz_stiffness, wall_stiffness, Material};
 use super::{Chain, ContactLaw, Wall};
 use crate::error::{ConfigErrors, InvalidValue};
-use crate::state::{slot, PerBead};
+use crate::layout::{slot, PerBead};
 use std::f64::consts::PI;
 
 /// Which kind of bead makes up the first segment of a two-segment chain.

@@ -27,7 +27,7 @@ pub use jacobian::Tridiagonal;
 pub use law::ContactLaw;
 pub use material::Material;
 
-use crate::state::PerBead;
+use crate::layout::PerBead;
 
 /// A one-dimensional chain of beads with Hertz-type neighbour contacts.
 #[derive(Debug, Clone)]
