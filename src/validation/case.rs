@@ -165,7 +165,10 @@ pub enum Expect {
     /// The measurement is within the tolerance of the reference.
     #[default]
     Agree,
-    /// The measurement is outside the tolerance (the reference, e.g. a theory, fails here).
+    /// The measurement is outside the tolerance (the reference, e.g. a theory, fails here):
+    /// the tolerance, which must be positive, is the size of the disagreement the case
+    /// expects, so a measurement that merely misses agreement by a little fails, and so does
+    /// one that is not a number.
     Disagree,
 }
 
@@ -465,6 +468,9 @@ fn parse_check(s: &CheckSpec, n: usize, config: &Config) -> Result<Observable, S
     }
     if s.why.trim().is_empty() {
         return Err("`why` must say why the tolerance is what it is".into());
+    }
+    if s.expect == Expect::Disagree && tol.relative.or(tol.absolute).is_some_and(|x| x <= 0.0) {
+        return Err("a check that expects to disagree states the disagreement it expects: a tolerance > 0 that the error must exceed".into());
     }
     use Observable::*;
     let o = match s.observable.as_str() {

@@ -93,7 +93,20 @@ fn wave_contacts(from: usize, to: usize) -> [usize; 3] {
 
 /// Resolve and run `cfg` with `entry`.
 pub fn execute(cfg: &Config, entry: &MethodEntry) -> Result<(Resolved, RunOutput), String> {
-    let r = cfg.resolve().map_err(|e| format!("config: {e}"))?;
+    execute_with(cfg, entry, None)
+}
+
+/// [`execute`] with `defect` applied to the resolved chain before it runs (see
+/// [`super::Options::model_defect`]).
+pub fn execute_with(
+    cfg: &Config,
+    entry: &MethodEntry,
+    defect: Option<fn(&mut Chain)>,
+) -> Result<(Resolved, RunOutput), String> {
+    let mut r = cfg.resolve().map_err(|e| format!("config: {e}"))?;
+    if let Some(d) = defect {
+        d(&mut r.chain);
+    }
     let mut m = (entry.make)(&r.settings);
     let s0 = State::at_rest_with_velocities(&r.chain, r.velocities.clone());
     let out = run(&r.chain, s0, m.as_mut(), r.stop, &r.observe, None)
@@ -269,6 +282,7 @@ pub fn power_law(
     case: &Case,
     entry: &MethodEntry,
     o: &Observable,
+    defect: Option<fn(&mut Chain)>,
 ) -> Result<(Value, String), String> {
     let Observable::PowerLawExponent {
         from,
@@ -290,7 +304,8 @@ pub fn power_law(
                 cfg.observe.contacts.push(c);
             }
         }
-        let (r, out) = execute(&cfg, entry).map_err(|e| format!("v1 = {u} m/s: {e}"))?;
+        let (r, out) =
+            execute_with(&cfg, entry, defect).map_err(|e| format!("v1 = {u} m/s: {e}"))?;
         let w = wave(&r, &out, *from, *to)?;
         lx.push(w.v_m.ln());
         ly.push((w.nu * w.a).ln());

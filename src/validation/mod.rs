@@ -8,6 +8,7 @@
 //! `reports/validation.json`. Stored references change only with `--bless`.
 
 pub mod case;
+pub mod independent;
 pub mod measure;
 pub mod reference;
 pub mod report;
@@ -40,6 +41,11 @@ pub struct Options {
     pub reports: PathBuf,
     /// Methods to validate; default the registry. Tests add deliberately wrong variants.
     pub methods: Vec<&'static MethodEntry>,
+    /// A change applied to every resolved chain before it runs; `None` in normal use. Tests
+    /// plant model defects with it (a stiffness without its 4/3, a mass from the wrong
+    /// density) to show that the theory rows, whose references come from the case's inputs
+    /// ([`independent`]), fail.
+    pub model_defect: Option<fn(&mut crate::chain::Chain)>,
 }
 
 impl Default for Options {
@@ -55,6 +61,7 @@ impl Default for Options {
             references: PathBuf::from("validation/reference"),
             reports: PathBuf::from("reports"),
             methods: METHODS.iter().collect(),
+            model_defect: None,
         }
     }
 }
@@ -159,6 +166,7 @@ impl SuiteReport {
 struct Job<'a> {
     case: &'a Case,
     method: &'static MethodEntry,
+    defect: Option<fn(&mut crate::chain::Chain)>,
 }
 
 /// A check's measurement and, unless stored, its reference.
@@ -237,7 +245,11 @@ pub fn run_suite(opts: &Options, progress: &dyn Progress) -> Result<SuiteReport,
             });
         }
         for m in ms {
-            jobs.push(Job { case: c, method: m });
+            jobs.push(Job {
+                case: c,
+                method: m,
+                defect: opts.model_defect,
+            });
         }
     }
     let index: BTreeMap<&str, usize> = cases
@@ -369,7 +381,7 @@ fn run_job(j: &Job, ci: usize) -> Vec<Outcome> {
     if !single.is_empty() {
         let obs: Vec<&Observable> = single.iter().map(|&i| &case.checks[i].observable).collect();
         let cfg = measure::configure(case, entry, &obs);
-        let run = measure::execute(&cfg, entry);
+        let run = measure::execute_with(&cfg, entry, j.defect);
         let secs = t0.elapsed().as_secs_f64();
         for &i in &single {
             let check = &case.checks[i];
@@ -383,6 +395,7 @@ fn run_job(j: &Job, ci: usize) -> Vec<Outcome> {
                         } else {
                             let ctx = Ctx {
                                 chain: &r.chain,
+                                beads: independent::beads(&cfg.chain),
                                 v1: measure::striker_speed(r),
                                 method: &entry.info,
                                 observable: &check.observable,
@@ -415,7 +428,7 @@ fn run_job(j: &Job, ci: usize) -> Vec<Outcome> {
         let t = Instant::now();
         let res = match check.observable {
             Observable::PowerLawExponent { .. } => {
-                measure::power_law(case, entry, &check.observable)
+                measure::power_law(case, entry, &check.observable, j.defect)
             }
             _ => measure::observed_order(case, entry, &check.observable),
         };
@@ -429,6 +442,7 @@ fn run_job(j: &Job, ci: usize) -> Vec<Outcome> {
             Ok(ch) => {
                 let ctx = Ctx {
                     chain: ch,
+                    beads: independent::beads(&case.config.chain),
                     v1: 1.0,
                     method: &entry.info,
                     observable: &check.observable,
@@ -501,11 +515,9 @@ fn compare(c: &Case, o: &Outcome, reference: Result<Value, String>) -> Row {
         } else {
             (v - r).abs()
         };
-        if e.is_nan() {
-            f64::INFINITY
-        } else {
-            e
-        }
+        // A NaN error (a NaN measurement or reference) is kept: it is neither within nor
+        // beyond any tolerance, and the verdict below makes it an error, never a pass.
+        e
     };
     let (value, reference) = match (&o.measured, reference) {
         (Err(e), _) => {
@@ -531,7 +543,14 @@ fn compare(c: &Case, o: &Outcome, reference: Result<Value, String>) -> Row {
                 .zip(&r)
                 .map(|(a, b)| err_of(*a, *b))
                 .enumerate()
-                .fold((0, -1.0), |m, (i, e)| if e > m.1 { (i, e) } else { m });
+                .fold((0, -1.0f64), |m, (i, e)| {
+                    // The worst entry; a NaN one is the worst of all.
+                    if !m.1.is_nan() && !(e <= m.1) {
+                        (i, e)
+                    } else {
+                        m
+                    }
+                });
             row.value = v[i];
             row.reference = r[i];
             row.error = e;
@@ -546,6 +565,14 @@ fn compare(c: &Case, o: &Outcome, reference: Result<Value, String>) -> Row {
             row.note = format!("value and reference do not match in shape: {v:?} vs {r:?}");
             return row;
         }
+    }
+    if row.error.is_nan() {
+        row.note = format!(
+            "not a number (value {}, reference {}): neither agreement nor disagreement",
+            row.value, row.reference
+        );
+        row.error = f64::INFINITY;
+        return row;
     }
     let within = row.error <= tol;
     row.verdict = match (within, spec.expect) {

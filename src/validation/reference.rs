@@ -1,8 +1,11 @@
 //! References: named theory functions (from [`crate::theory`]) and stored regression values.
 //!
-//! Theory functions see the chain, the striker speed, the method and what the run measured
-//! besides the observable itself (the wave's peak velocity, peak overlap, speed), so that e.g.
-//! Nesterenko's speed is evaluated at the amplitude the run actually produced.
+//! Theory functions see the case's inputs (the beads' masses, radii and elastic constants as
+//! the case file gives them, built by [`super::independent`], never the chain the model built
+//! from them), the striker speed, the method and what the run measured besides the observable
+//! itself (the wave's peak velocity, peak overlap), so that e.g. Nesterenko's speed is
+//! evaluated at the amplitude the run actually produced while a wrong stiffness or mass in the
+//! model still fails the row.
 //!
 //! Stored references (`validation/reference/<name>.json`) are written only by
 //! `granchain validate --bless`, with a header saying what produced them.
@@ -10,7 +13,8 @@
 use super::case::{Case, Observable};
 use crate::chain::Chain;
 use crate::integrators::MethodInfo;
-use crate::theory::{bca, nesterenko, two_body};
+use super::independent::{self, collision, wave, Bead};
+use crate::theory::nesterenko;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -65,8 +69,11 @@ pub enum ReferenceError {
     #[error("needs two beads")]
     NeedsTwoBeads,
     /// A wave theory without the measured wave it is evaluated at.
-    #[error("needs a soliton observable (peak velocity, spacing, mass, stiffness)")]
+    #[error("needs a soliton observable (peak velocity, peak overlap)")]
     NeedsWave,
+    /// The case's chain has no independent reference (see [`super::independent::beads`]).
+    #[error("{0}")]
+    NoInputs(String),
     /// A theory function paired with an observable it does not compare with.
     #[error("{theory} compares with {observable}")]
     WrongObservable {
@@ -87,8 +94,10 @@ pub enum ReferenceError {
 
 /// Everything a theory function may use.
 pub struct Ctx<'a> {
-    /// The chain of the run.
+    /// The chain of the run (what the model built; theory functions do not read it).
     pub chain: &'a Chain,
+    /// The beads as the case's inputs describe them ([`independent::beads`]).
+    pub beads: Result<Vec<Bead>, String>,
     /// Initial velocity of bead 1, m/s.
     pub v1: f64,
     /// The method that ran.
@@ -100,19 +109,33 @@ pub struct Ctx<'a> {
 }
 
 impl Ctx<'_> {
-    fn two_body(&self) -> Result<(f64, f64, f64), ReferenceError> {
-        let c = self.chain;
-        if c.len() < 2 {
-            return Err(ReferenceError::NeedsTwoBeads);
-        }
-        Ok((c.mass[0], c.mass[1], c.stiffness[0]))
+    fn beads(&self) -> Result<&[Bead], ReferenceError> {
+        self.beads
+            .as_deref()
+            .map_err(|e| ReferenceError::NoInputs(e.clone()))
     }
-    fn wave(&self) -> Result<Aux, ReferenceError> {
+    /// Beads 1 and 2 of the inputs.
+    fn two_body(&self) -> Result<(Bead, Bead), ReferenceError> {
+        match self.beads()? {
+            [a, b, ..] => Ok((*a, *b)),
+            _ => Err(ReferenceError::NeedsTwoBeads),
+        }
+    }
+    /// The measured wave and the input bead at the middle of its range.
+    fn wave(&self) -> Result<(Aux, Bead), ReferenceError> {
         let a = self.aux;
-        if [a.v_m, a.a, a.m, a.k].iter().any(|x| !x.is_finite()) {
+        let mid = match *self.observable {
+            Observable::SolitonSpeed { from, to }
+            | Observable::SolitonAmplitude { from, to }
+            | Observable::SolitonVelocityOverlapRatio { from, to }
+            | Observable::SolitonVelocityFwhm { from, to, .. } => (from + to) / 2,
+            _ => return Err(ReferenceError::NeedsWave),
+        };
+        if !a.v_m.is_finite() {
             return Err(ReferenceError::NeedsWave);
         }
-        Ok(a)
+        let b = *self.beads()?.get(mid - 1).ok_or(ReferenceError::NeedsWave)?;
+        Ok((a, b))
     }
 }
 
@@ -133,38 +156,37 @@ pub static THEORY: &[TheoryFn] = &[
     TheoryFn {
         name: "two_body.velocity_ratio",
         doc: "2/(1+s), s = m2/m1 (docs/model.md, two-body collision)",
-        f: |c| c.two_body().map(|(m1, m2, _)| Scalar(two_body::velocity_ratio(m2 / m1))),
+        f: |c| c.two_body().map(|(a, b)| Scalar(collision::struck_velocity_ratio(&a, &b))),
     },
     TheoryFn {
         name: "two_body.rebound_ratio",
         doc: "(1-s)/(1+s), s = m2/m1 (docs/model.md, two-body collision)",
-        f: |c| c.two_body().map(|(m1, m2, _)| Scalar(two_body::rebound_ratio(m2 / m1))),
+        f: |c| c.two_body().map(|(a, b)| Scalar(collision::striker_velocity_ratio(&a, &b))),
     },
     TheoryFn {
         name: "two_body.contact_duration",
         doc: "t_c = 2I (5 mu v^2/(4k))^{2/5} / v (docs/model.md, two-body collision)",
-        f: |c| c.two_body().map(|(m1, m2, k)| Scalar(two_body::contact_duration(two_body::reduced_mass(m1, m2), k, c.v1))),
+        f: |c| c.two_body().map(|(a, b)| Scalar(collision::contact_duration(&a, &b, c.v1))),
     },
     TheoryFn {
         name: "two_body.max_overlap",
         doc: "delta_max = (5 mu v^2/(4k))^{2/5} (docs/model.md, two-body collision)",
-        f: |c| c.two_body().map(|(m1, m2, k)| Scalar(two_body::max_overlap(two_body::reduced_mass(m1, m2), k, c.v1))),
+        f: |c| c.two_body().map(|(a, b)| Scalar(collision::max_overlap(&a, &b, c.v1))),
     },
     TheoryFn {
         name: "nesterenko.speed_from_peak_velocity",
         doc: "V_s = (4/5)^{2/5} c^{4/5} v_m^{1/5}, c^2 = k a^{5/2}/m, at the measured v_m (docs/model.md, Nesterenko wave)",
         f: |c| {
-            let w = c.wave()?;
-            Ok(Scalar(nesterenko::speed_from_peak_velocity(nesterenko::c_from_chain(w.k, w.a, w.m), w.v_m)))
+            let (w, b) = c.wave()?;
+            Ok(Scalar(wave::long_wave_speed_from_peak_velocity(&b, w.v_m)))
         },
     },
     TheoryFn {
         name: "nesterenko.speed_from_peak_force",
-        doc: "V_s = (2/sqrt 5) k^{1/3} a m^{-1/2} F_m^{1/6}, F_m = k delta_m^{3/2} measured (docs/model.md, Nesterenko wave)",
+        doc: "V_s = (2/sqrt 5) c xi_m^{1/4}, xi_m = delta_m / 2R at the measured peak overlap (the force form (2/sqrt 5) k^{1/3} a m^{-1/2} F_m^{1/6} with F_m = k delta_m^{3/2}; docs/model.md, Nesterenko wave)",
         f: |c| {
-            let w = c.wave()?;
-            let f_m = w.k * w.delta_m.powf(1.5);
-            Ok(Scalar(nesterenko::speed_from_peak_force(w.k, w.a, w.m, f_m)))
+            let (w, b) = c.wave()?;
+            Ok(Scalar(wave::long_wave_speed_from_peak_overlap(&b, w.delta_m)))
         },
     },
     TheoryFn {
@@ -186,16 +208,16 @@ pub static THEORY: &[TheoryFn] = &[
         name: "discrete.speed_from_peak_velocity",
         doc: "exact discrete wave: nu_s = 0.907470 (k/m)^{2/5} v_m^{1/5}, times a (docs/model.md, exact discrete solitary wave)",
         f: |c| {
-            let w = c.wave()?;
-            Ok(Scalar(nesterenko::discrete::speed_from_peak_velocity(w.k, w.a, w.m, w.v_m)))
+            let (w, b) = c.wave()?;
+            Ok(Scalar(wave::discrete_speed_from_peak_velocity(&b, w.v_m)))
         },
     },
     TheoryFn {
         name: "discrete.speed_from_peak_overlap",
         doc: "exact discrete wave: nu_s = 0.905516 (k/m)^{1/2} delta_m^{1/4}, times a (docs/model.md, exact discrete solitary wave)",
         f: |c| {
-            let w = c.wave()?;
-            Ok(Scalar(nesterenko::discrete::speed_from_peak_overlap(w.k, w.a, w.m, w.delta_m)))
+            let (w, b) = c.wave()?;
+            Ok(Scalar(wave::discrete_speed_from_peak_overlap(&b, w.delta_m)))
         },
     },
     TheoryFn {
@@ -226,7 +248,7 @@ pub static THEORY: &[TheoryFn] = &[
                     })
                 }
             };
-            let v = bca::peak_velocities(&c.chain.mass, c.v1);
+            let v = independent::bca_peak_velocities(c.beads()?, c.v1);
             Ok(Value::Vector(v[from - 1..to].to_vec()))
         },
     },
