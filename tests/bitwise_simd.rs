@@ -537,3 +537,157 @@ fn quiet_prefix_is_skipped_without_changing_a_bit() {
     let q = fast.quiet_len();
     assert!(q > 10 && q < 90, "quiet prefix {q} beads");
 }
+
+// ---------------------------------------------------------------------------------------
+// Coverage: which levels ran, and the AVX-512 kernel where the CPU has none.
+
+/// The levels the CPU has, read here from the CPU itself (not from `Level::supported`, the
+/// code under test): CI fails when one of them is not among the levels the tests compare.
+#[test]
+fn every_level_the_cpu_has_is_compared() {
+    let mut has = vec![Level::Portable];
+    #[cfg(target_arch = "x86_64")]
+    {
+        if is_x86_feature_detected!("avx2") {
+            has.push(Level::Avx2);
+        }
+        if is_x86_feature_detected!("avx512f") {
+            has.push(Level::Avx512);
+        }
+    }
+    let compared = Level::supported();
+    let all = [Level::Portable, Level::Avx2, Level::Avx512];
+    let names = |ls: &[Level]| ls.iter().map(|l| l.name()).collect::<Vec<_>>().join(", ");
+    let missing: Vec<Level> = all.into_iter().filter(|l| !compared.contains(l)).collect();
+    println!(
+        "SIMD levels compared bit for bit with portable on this CPU: {}; not run here: {}{}",
+        names(&compared),
+        if missing.is_empty() { "none".into() } else { names(&missing) },
+        if missing.contains(&Level::Avx512) {
+            " (the AVX-512 kernel's lane operations are checked by the portable model in \
+             avx512_lane_model_is_bitwise_portable; QEMU 7.2's TCG has no AVX-512)"
+        } else {
+            ""
+        }
+    );
+    for l in &has {
+        assert!(compared.contains(l), "the CPU has {} but the tests do not compare it", l.name());
+    }
+}
+
+/// A lane-by-lane model of the AVX-512 Hertz force kernel (`accelerations` in
+/// src/kernels/avx512.rs), written with plain arrays: chunks of eight beads, masked loads that
+/// read 0.0 outside the mask, `max(d, 0)`, `k (d sqrt d)`, the right boundary force moved
+/// into the last bead's lane, the previous chunk's contact force shifted in from the left
+/// (`valignq` by 7: lane 0 takes lane 7 of the carry), `(f_left - f) / m` as `(fl - f) *
+/// (1/m)`. It runs everywhere; on this machine (no AVX-512) it stands in for the kernel and
+/// must equal the portable path bit for bit, and on an AVX-512 machine it must also equal the
+/// real kernel, so a wrong shift or mask in either shows on one of them.
+fn avx512_model_accelerations(chain: &Chain, x: &[f64], a: &mut [f64]) {
+    let n = chain.len();
+    let pre = chain.precompression > 0.0;
+    let hertz = |k: f64, d: f64| {
+        let d = d.max(0.0);
+        k * (d * d.sqrt())
+    };
+    let mut f_left = chain.left_external_force();
+    if let Some(w) = chain.left_wall {
+        f_left += hertz(w.stiffness, (w.rest_overlap - x[0]).max(0.0));
+    }
+    let mut f_right = chain.right_external_force();
+    if let Some(w) = chain.right_wall {
+        f_right += hertz(w.stiffness, (w.rest_overlap + x[n - 1]).max(0.0));
+    }
+    let load = |src: &[f64], at: usize, lanes: usize| -> [f64; 8] {
+        let mut v = [0.0; 8];
+        for (j, v) in v.iter_mut().enumerate().take(lanes) {
+            *v = src[at + j];
+        }
+        v
+    };
+    let mut carry = [f_left; 8];
+    let mut i = 0;
+    while i < n {
+        let r = (n - i).min(8);
+        let rc = r.min(n - 1 - i); // lanes with a contact on their right
+        let (xl, xr) = (load(x, i, r), load(x, i + 1, rc));
+        let k = load(&chain.stiffness, i, rc);
+        let d0 = load(&chain.rest_overlap, i, rc);
+        let inv_m = load(&chain.inv_mass, i, r);
+        let mut f = [0.0; 8];
+        for j in 0..8 {
+            let mut d = xl[j] - xr[j];
+            if pre {
+                d += d0[j];
+            }
+            f[j] = hertz(k[j], d);
+        }
+        if i + r == n {
+            f[n - 1 - i] = f_right;
+        }
+        let mut fl = [0.0; 8];
+        fl[0] = carry[7];
+        fl[1..].copy_from_slice(&f[..7]);
+        for j in 0..r {
+            a[i + j] = (fl[j] - f[j]) * inv_m[j];
+        }
+        carry = f;
+        i += 8;
+    }
+}
+
+#[test]
+fn avx512_lane_model_is_bitwise_portable() {
+    let mut compared_with_kernel = false;
+    for (name, chain) in chains() {
+        if chain.law != granchain::chain::ContactLaw::Hertz {
+            continue; // the hand-written kernel is the Hertz law's only
+        }
+        let s = messy_state(&chain);
+        let mut reference = vec![0.0; chain.len()];
+        chain.accelerations_at(Level::Portable, &s.x, &mut reference);
+        let mut model = vec![1.0; chain.len()];
+        avx512_model_accelerations(&chain, &s.x, &mut model);
+        for i in 0..model.len() {
+            assert_eq!(model[i].to_bits(), reference[i].to_bits(), "{name}: bead {i}");
+        }
+        if Level::supported().contains(&Level::Avx512) {
+            let mut real = vec![1.0; chain.len()];
+            chain.accelerations_at(Level::Avx512, &s.x, &mut real);
+            assert_eq!(
+                real.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                model.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                "{name}: AVX-512 kernel against its model"
+            );
+            compared_with_kernel = true;
+        }
+    }
+    println!(
+        "AVX-512 lane model: equal to portable on every Hertz chain; {}",
+        if compared_with_kernel {
+            "equal to the real AVX-512 kernel"
+        } else {
+            "the real AVX-512 kernel did not run (no AVX-512 on this CPU)"
+        }
+    );
+}
+
+/// The model is sensitive to the lane shift it stands for: shifting in lane 6 of the carry
+/// instead of lane 7 (an off-by-one of `valignq`) changes the accelerations.
+#[test]
+fn avx512_lane_model_catches_an_off_by_one_shift() {
+    let chain = ChainBuilder::alternating(203, 0.5, R, RHO, STEEL).build().unwrap();
+    let s = messy_state(&chain);
+    let mut reference = vec![0.0; chain.len()];
+    chain.accelerations_at(Level::Portable, &s.x, &mut reference);
+    // The same chunk loop with the wrong carry lane, written out for beads 8 (lane 0 of the
+    // second chunk) only: its left force must be contact 7's, not contact 6's.
+    let f = |i: usize| {
+        let d = (s.x[i] - s.x[i + 1]).max(0.0);
+        chain.stiffness[i] * (d * d.sqrt())
+    };
+    let wrong = (f(6) - f(8)) * chain.inv_mass[8];
+    let right = (f(7) - f(8)) * chain.inv_mass[8];
+    assert_eq!(right.to_bits(), reference[8].to_bits());
+    assert_ne!(wrong.to_bits(), reference[8].to_bits(), "messy state: contacts 6 and 7 differ");
+}

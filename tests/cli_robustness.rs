@@ -266,11 +266,10 @@ fn killed_run_leaves_no_partial_file() {
         rng ^= rng << 17;
         (rng >> 11) as f64 / (1u64 << 53) as f64
     };
-    let kills = 12;
-    let mut partial_dirs = 0;
-    for k in 0..kills {
+    // Kill at `f` x the run's duration; check every file present; say whether the kill came
+    // before any file (-1), inside the writing phase (0) or after the last (+1).
+    let mut kill_at = |k: usize, f: f64| -> i32 {
         let out = tmp.path().join(format!("k{k}"));
-        let f = 0.3 + 0.8 * (k as f64 + next()) / kills as f64;
         let mut child = granchain()
             .args(["run", cfg.to_str().unwrap(), "--out", out.to_str().unwrap()])
             .stdout(Stdio::null())
@@ -281,9 +280,6 @@ fn killed_run_leaves_no_partial_file() {
         let _ = child.kill(); // SIGKILL
         let _ = child.wait();
         let have = final_files(&out);
-        if !have.is_empty() && have.len() < names.len() {
-            partial_dirs += 1;
-        }
         for n in &have {
             let i = names
                 .iter()
@@ -301,8 +297,48 @@ fn killed_run_leaves_no_partial_file() {
         if have.iter().any(|n| n == "summary.json") {
             assert_eq!(have, names, "seed {seed}: summary.json without the rest");
         }
+        match have.len() {
+            0 => -1,
+            n if n < names.len() => 0,
+            _ => 1,
+        }
+    };
+    let kills = 12;
+    let mut partial_dirs = 0;
+    // The earliest kill that found every file and the latest that found none bracket the
+    // writing phase.
+    let (mut before, mut after) = (0.0f64, 2.0f64);
+    for k in 0..kills {
+        let f = 0.3 + 0.8 * (k as f64 + next()) / kills as f64;
+        match kill_at(k, f) {
+            -1 => before = before.max(f),
+            0 => partial_dirs += 1,
+            _ => after = after.min(f),
+        }
     }
-    eprintln!("seed {seed}: {partial_dirs} of {kills} kills landed inside the writing phase");
+    // The premise of the test is kills inside the writing phase (a kill before or after it
+    // tests nothing about partial files): when too few landed there, aim at the bracket,
+    // bisecting it, until two have (at most 24 more kills).
+    let mut extra = 0;
+    while partial_dirs < 2 && extra < 24 {
+        let f = 0.5 * (before + after.min(1.3)) + 0.02 * (next() - 0.5);
+        match kill_at(kills + extra, f) {
+            -1 => before = f,
+            0 => partial_dirs += 1,
+            _ => after = f,
+        }
+        extra += 1;
+    }
+    eprintln!(
+        "seed {seed}: {partial_dirs} of {} kills landed inside the writing phase",
+        kills + extra
+    );
+    assert!(
+        partial_dirs >= 2,
+        "seed {seed}: only {partial_dirs} of {} kills landed inside the writing phase \
+         (between {before:.3} and {after:.3} x {total:?}): the test did not test partial files",
+        kills + extra
+    );
 }
 
 /// Ctrl-C (SIGINT) mid-run: exit 130, the message says nothing was written and where, and the

@@ -90,7 +90,9 @@ fn observed_order_on_smooth_problem() {
 
     let mut table = String::from("method            nominal  observed  pairwise orders              errors (largest, smallest dt)\n");
     let mut failures = Vec::new();
-    for m in fixed_step_methods() {
+    // rk4-contact enters by its step control: no contact opens or closes here, so it takes
+    // plain RK4 steps of dt and must show order 4.
+    for m in dt_driven_methods() {
         let name = m.info.name;
         let dts = dts_for(m.info.order);
         let errs: Vec<f64> = dts

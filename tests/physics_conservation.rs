@@ -23,7 +23,7 @@ fn momentum_to_round_off() {
     let chain = paper_chain(20, 0.5).build().unwrap();
     let s0 = struck(&chain, 1.0);
     let p0 = chain.momentum(&s0.v);
-    for m in fixed_step_methods() {
+    for m in dt_driven_methods() {
         let mut worst = 0.0f64;
         let (_, c) = integrate_steps(&chain, &s0, m, 1e-7, 5000, |s| {
             worst = worst.max((chain.momentum(&s.v) - p0).abs());

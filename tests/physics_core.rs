@@ -6,10 +6,22 @@ mod common;
 use common::*;
 use granchain::config::Config;
 use granchain::run::RunOutput;
+use granchain::validation::independent::{self, Bead};
 use std::sync::OnceLock;
 
 /// `2I = 2 * integral_0^1 dx / sqrt(1 - x^{5/2})` (docs/model.md, two-body collision).
 const TWO_I: f64 = 2.943_275_184_324_705;
+
+/// The paper's steel bead as the inputs give it (E, nu, R, density), for the independent
+/// references: nothing here comes from the chain the model builds.
+fn steel_bead(density: f64) -> Bead {
+    Bead {
+        mass: independent::sphere_mass(density, R),
+        radius: R,
+        youngs_modulus: STEEL.youngs_modulus,
+        poisson_ratio: STEEL.poisson_ratio,
+    }
+}
 
 /// Exact two-body Hertz collision: final velocities, max overlap, contact duration, checked for
 /// mass ratios s in {0.1, 0.5, 1, 2, 10}, striker 1 m/s, with velocity Verlet at dt = t_c/20000.
@@ -20,7 +32,10 @@ const TWO_I: f64 = 2.943_275_184_324_705;
 fn two_body_collision_matches_exact_solution() {
     for s in [0.1, 0.5, 1.0, 2.0, 10.0] {
         let chain = two_body(s);
-        let (m1, m2, k) = (chain.mass[0], chain.mass[1], chain.stiffness[0]);
+        // Masses and stiffness from the inputs (bead 2 is s times bead 1: density s RHO), not
+        // from the chain: a wrong factor in the model's k or m fails here.
+        let (b1, b2) = (steel_bead(RHO), steel_bead(s * RHO));
+        let (m1, m2, k) = (b1.mass, b2.mass, independent::hertz_stiffness(&b1, &b2));
         let v = 1.0;
         let mu = m1 * m2 / (m1 + m2);
         let dmax = (5.0 * mu * v * v / (4.0 * k)).powf(0.4);
@@ -245,6 +260,76 @@ fn precompressed_chain_is_in_equilibrium() {
             assert!(ai.abs() < 1e-9, "walls {walls:?}: bead {i} a = {ai}");
         }
         assert_eq!(chain.energy(&x, &[0.0; 10]), 0.0);
+    }
+}
+
+/// The chain's energy at a compressed, moving state against the energy computed from the
+/// inputs: `sum m v^2 / 2 + sum (2/5) k d^{5/2}` with m and k from E, nu, R and the density
+/// ([`independent`]). `energy(x = 0) = 0` holds for any law by the form of the energy; this
+/// value does not (a wrong exponent or factor in the potential, a wrong mass, a wrong k each
+/// change it by far more than the 1e-13 rounding of a ten-term sum).
+#[test]
+fn energy_matches_the_inputs() {
+    let gamma = 0.5;
+    let chain = paper_chain(10, gamma).build().unwrap();
+    let (x, v) = compressed_state();
+    let e = chain.energy(&x, &v);
+    let want = energy_from_inputs(gamma, &x, &v);
+    assert!(rel(e, want) < 1e-13, "energy {e:e} vs {want:e} from the inputs");
+}
+
+/// A state with every contact of a 10-bead chain closed by 1e-6 to 1e-5 m and every bead
+/// moving.
+fn compressed_state() -> (Vec<f64>, Vec<f64>) {
+    let x: Vec<f64> = (0..10).map(|i| -1e-6 * (i * i) as f64).collect();
+    let v: Vec<f64> = (0..10).map(|i| 0.1 * (i as f64 - 4.5)).collect();
+    (x, v)
+}
+
+/// The alternating chain's energy at `(x, v)` from the inputs (bead 1 heavy).
+fn energy_from_inputs(gamma: f64, x: &[f64], v: &[f64]) -> f64 {
+    let bead = |i: usize| steel_bead(if i % 2 == 0 { RHO } else { gamma * RHO });
+    let kinetic: f64 = (0..10).map(|i| 0.5 * bead(i).mass * v[i] * v[i]).sum();
+    let potential: f64 = (0..9)
+        .map(|i| independent::contact_energy(&bead(i), &bead(i + 1), x[i] - x[i + 1]))
+        .sum();
+    kinetic + potential
+}
+
+/// Planted defects: the same comparison catches an energy whose potential has the wrong
+/// exponent (`k d^{5/2} / 2.5` written as `k d^{2.4} / 2.4`), a stiffness without its 4/3 and
+/// a mass from the wrong density, each built from the chain's public fields as a defective
+/// model would compute them.
+#[test]
+fn energy_check_catches_planted_defects() {
+    let gamma = 0.5;
+    let chain = paper_chain(10, gamma).build().unwrap();
+    let (x, v) = compressed_state();
+    let want = energy_from_inputs(gamma, &x, &v);
+    let model = |exponent: f64, k_factor: f64, m_factor: f64| {
+        let kinetic: f64 = (0..10)
+            .map(|i| 0.5 * m_factor * chain.mass[i] * v[i] * v[i])
+            .sum();
+        let potential: f64 = (0..9)
+            .map(|i| {
+                let d = (x[i] - x[i + 1]).max(0.0);
+                k_factor * chain.stiffness[i] * d.powf(exponent) / exponent
+            })
+            .sum();
+        kinetic + potential
+    };
+    // The defect-free model built the same way agrees (so the planted rows fail by their
+    // defect alone).
+    assert!(rel(model(2.5, 1.0, 1.0), want) < 1e-13);
+    for (what, e) in [
+        ("potential exponent 2.4", model(2.4, 1.0, 1.0)),
+        ("k without its 4/3", model(2.5, 0.75, 1.0)),
+        ("density 7800 for 7900", model(2.5, 1.0, 7800.0 / 7900.0)),
+    ] {
+        assert!(
+            rel(e, want) > 1e-3,
+            "{what}: energy {e:e} not told from {want:e}"
+        );
     }
 }
 

@@ -53,7 +53,7 @@ fn dt_for(info: &MethodInfo) -> f64 {
 
 #[test]
 fn two_body_collision_every_method() {
-    let m = granchain::chain::builder_sphere_mass(DENSITY, RADIUS);
+    let m = granchain::validation::independent::sphere_mass(DENSITY, RADIUS);
     let mut table =
         String::from("method             dt       s     err v2/v    err t_c     err d_max\n");
     let mut failures = Vec::new();
@@ -63,7 +63,15 @@ fn two_body_collision_every_method() {
             let chain = ChainBuilder::explicit(vec![m, s * m], vec![RADIUS; 2], vec![STEEL; 2])
                 .build()
                 .unwrap();
-            let k = chain.stiffness[0];
+            // k from the inputs (E, nu, R), not from the chain: a wrong factor in the
+            // model's stiffness fails here.
+            let bead = |mass: f64| granchain::validation::independent::Bead {
+                mass,
+                radius: RADIUS,
+                youngs_modulus: STEEL.youngs_modulus,
+                poisson_ratio: STEEL.poisson_ratio,
+            };
+            let k = granchain::validation::independent::hertz_stiffness(&bead(m), &bead(s * m));
             let mu = s * m / (1.0 + s);
             let d_max = (5.0 * mu * V * V / (4.0 * k)).powf(0.4);
             let t_c = TWO_I * d_max / V;

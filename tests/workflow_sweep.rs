@@ -213,7 +213,18 @@ fn interrupted_sweep_resumes_without_rerunning_tasks() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
+    let mut child = child;
+    // A sweep that fails or hangs must fail the test, not hang it: the three results
+    // normally come within seconds; two minutes allows a loaded 2-core machine.
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(120);
     while task_files(&dir).len() < 3 {
+        if let Some(st) = child.try_wait().unwrap() {
+            panic!("the sweep ended ({st}) before three results were written");
+        }
+        if std::time::Instant::now() > deadline {
+            let _ = child.kill();
+            panic!("no three results within 120 s");
+        }
         std::thread::sleep(std::time::Duration::from_millis(2));
     }
     let k = Command::new("kill")

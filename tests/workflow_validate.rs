@@ -521,3 +521,136 @@ fn binary_exit_codes() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("did you mean `max-overlap`"));
 }
+
+// ---------------------------------------------------------------------------------------
+// Planted model defects: the theory rows take their references from the case's inputs
+// (src/validation/independent.rs), so a wrong factor in the chain the model builds fails
+// them. Each defect is applied to the resolved chain through `Options::model_defect`.
+
+/// k_n without its 4/3: every contact (and wall) stiffness times 3/4.
+fn stiffness_without_four_thirds(c: &mut Chain) {
+    for k in &mut c.stiffness {
+        *k *= 0.75;
+    }
+    for w in [&mut c.left_wall, &mut c.right_wall].into_iter().flatten() {
+        w.stiffness *= 0.75;
+    }
+}
+
+/// Every mass from the density 7800 kg/m^3 instead of the case's 7900.
+fn mass_from_wrong_density(c: &mut Chain) {
+    for (m, inv) in c.mass.iter_mut().zip(&mut c.inv_mass) {
+        *m *= 7800.0 / 7900.0;
+        *inv = 1.0 / *m;
+    }
+}
+
+/// Only the light bead of the two-body case from the heavy density (the mass ratio lost).
+fn light_bead_from_heavy_density(c: &mut Chain) {
+    if c.len() == 2 {
+        c.mass[1] = c.mass[0];
+        c.inv_mass[1] = 1.0 / c.mass[1];
+    }
+}
+
+fn planted(defect: fn(&mut Chain)) -> SuiteReport {
+    let tmp = tempfile::tempdir().unwrap();
+    let cases = copy_cases(
+        tmp.path(),
+        &["two-body-s0.5", "soliton-monodisperse"],
+        |t| t.to_string(),
+    );
+    let opts = Options {
+        methods: vec![&METHODS[0]],
+        model_defect: Some(defect),
+        ..args(&cases, tmp.path(), tmp.path())
+    };
+    run_suite(&opts).unwrap()
+}
+
+/// The rows a stiffness or overall mass defect must fail: every theory row that depends on
+/// k/m (the velocity ratios depend on the mass ratio alone and stay right).
+fn assert_k_over_m_rows_fail(r: &SuiteReport, what: &str, long_wave_too: bool) {
+    for (case, check, source) in [
+        ("two-body-s0.5", "contact-duration", ""),
+        ("two-body-s0.5", "max-overlap", ""),
+        ("soliton-monodisperse", "soliton-speed", "discrete.speed_from_peak_velocity"),
+        ("soliton-monodisperse", "soliton-speed", "discrete.speed_from_peak_overlap"),
+        ("soliton-monodisperse", "soliton-speed", "nesterenko.speed_from_peak_velocity"),
+    ]
+    .into_iter()
+    .filter(|r| long_wave_too || !r.2.starts_with("nesterenko"))
+    {
+        assert_eq!(
+            verdict(r, case, check, source),
+            Verdict::Fail,
+            "{what}: {case} {check} {source} should fail"
+        );
+    }
+    for bead in ["final-velocity-ratio[1]", "final-velocity-ratio[2]"] {
+        assert_eq!(verdict(r, "two-body-s0.5", bead, ""), Verdict::Pass, "{what}: {bead}");
+    }
+    // The dimensionless ratios of the wave are the same for any k and m: they pass.
+    assert_eq!(
+        verdict(r, "soliton-monodisperse", "soliton-amplitude", ""),
+        Verdict::Pass,
+        "{what}"
+    );
+}
+
+#[test]
+fn planted_stiffness_without_four_thirds_fails_theory_rows() {
+    let r = planted(stiffness_without_four_thirds);
+    assert_k_over_m_rows_fail(&r, "k without 4/3", true);
+    // t_c ~ k^{-2/5}: (3/4)^{-2/5} = 1.122, the 12 % the row reports.
+    let tc = rows(&r, "two-body-s0.5", "contact-duration", "")[0];
+    assert!((tc.value / tc.reference - 0.75f64.powf(-0.4)).abs() < 1e-6, "{}", tc.value / tc.reference);
+}
+
+#[test]
+fn planted_wrong_density_fails_theory_rows() {
+    let r = planted(mass_from_wrong_density);
+    // The speed moves by (79/78)^{2/5} - 1 = 0.51 %: the exact-wave rows (1e-5) fail; the
+    // long-wave rows cannot see it, being themselves 0.78 % off the exact wave (their 1.5 %
+    // tolerance is the theory's own accuracy).
+    assert_k_over_m_rows_fail(&r, "density 7800", false);
+    // t_c ~ mu^{2/5}: (78/79)^{2/5} = 0.99492.
+    let tc = rows(&r, "two-body-s0.5", "contact-duration", "")[0];
+    assert!((tc.value / tc.reference - (78.0f64 / 79.0).powf(0.4)).abs() < 1e-6);
+}
+
+#[test]
+fn planted_lost_mass_ratio_fails_the_velocity_ratios() {
+    let r = planted(light_bead_from_heavy_density);
+    for bead in ["final-velocity-ratio[1]", "final-velocity-ratio[2]"] {
+        assert_eq!(verdict(&r, "two-body-s0.5", bead, ""), Verdict::Fail, "{bead}");
+    }
+}
+
+/// A NaN measurement is an error row, never the pass of a "disagree" check, and an agreeing
+/// measurement fails it: the BCA check of gamma = 0.1 run on the gamma = 0.5 chain (where
+/// the BCA's signs all hold) must fail.
+#[test]
+fn disagree_check_fails_on_agreement() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cases = copy_cases(tmp.path(), &["bca-gamma0.1"], |t| {
+        t.replace("gamma = 0.1\n", "gamma = 0.5\n")
+    });
+    let opts = Options {
+        methods: vec![&METHODS[0]],
+        ..args(&cases, tmp.path(), tmp.path())
+    };
+    let r = run_suite(&opts).unwrap();
+    assert_eq!(verdict(&r, "bca-gamma0.1", "bca-jump-agreement", ""), Verdict::Fail);
+}
+
+/// A disagree check must state the disagreement it expects: tolerance 0 is refused.
+#[test]
+fn disagree_check_without_expected_disagreement_is_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cases = copy_cases(tmp.path(), &["bca-gamma0.1"], |t| {
+        t.replace("tolerance = { absolute = 0.47 }", "tolerance = { absolute = 0.0 }")
+    });
+    let err = run_suite(&args(&cases, tmp.path(), tmp.path())).err().expect("refused");
+    assert!(err.to_string().contains("states the disagreement it expects"), "{err}");
+}

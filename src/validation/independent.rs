@@ -43,15 +43,11 @@ pub fn sphere_mass(density: f64, radius: f64) -> f64 {
 }
 
 /// The beads of a chain described by `c`, from the inputs alone. Kinds whose beads are not
-/// made of the scalar inputs (tapered, explicit) and non-Hertz exponents have no independent
-/// reference here: an error names them.
+/// made of the scalar inputs (tapered, explicit) have no independent reference here: an
+/// error names them.
 pub fn beads(c: &ChainConfig) -> Result<Vec<Bead>, String> {
-    if c.contact_exponent != 1.5 {
-        return Err(format!(
-            "independent references are for Hertz contacts (exponent 1.5), not {}",
-            c.contact_exponent
-        ));
-    }
+    // The references are Hertz theory whatever exponent the case sets: a case with another
+    // exponent is compared with Hertz and fails its theory rows, as it should.
     let bead = |density: f64| Bead {
         mass: sphere_mass(density, c.radius),
         radius: c.radius,
@@ -205,7 +201,8 @@ mod tests {
     fn names_no_model_code() {
         let src = include_str!("independent.rs");
         let code = src.split("#[cfg(test)]").next().unwrap();
-        for line in code.lines().filter(|l| l.contains("crate::")) {
+        let code_lines = code.lines().filter(|l| !l.trim_start().starts_with("//"));
+        for line in code_lines.filter(|l| l.contains("crate::")) {
             let rest = line.split("crate::").nth(1).unwrap();
             assert!(
                 rest.starts_with("config") || rest.starts_with("chain::Segment;"),

@@ -566,20 +566,43 @@ fn compare(c: &Case, o: &Outcome, reference: Result<Value, String>) -> Row {
             return row;
         }
     }
-    if row.error.is_nan() {
+    row.verdict = verdict_of(row.error, tol, spec.expect);
+    if row.verdict == Verdict::Error {
         row.note = format!(
             "not a number (value {}, reference {}): neither agreement nor disagreement",
             row.value, row.reference
         );
-        row.error = f64::INFINITY;
-        return row;
     }
-    let within = row.error <= tol;
-    row.verdict = match (within, spec.expect) {
+    row
+}
+
+/// The verdict of an error against a tolerance: a pass when within it for `agree` and beyond
+/// it for `disagree`; an error (never a pass) when the error is not a number.
+fn verdict_of(error: f64, tol: f64, expect: Expect) -> Verdict {
+    if error.is_nan() || tol.is_nan() {
+        return Verdict::Error;
+    }
+    match (error <= tol, expect) {
         (true, Expect::Agree) | (false, Expect::Disagree) => Verdict::Pass,
         _ => Verdict::Fail,
-    };
-    row
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A NaN passes no check, in particular no "disagree" one (whose pass is "beyond the
+    /// tolerance", which a NaN compared as infinity used to be).
+    #[test]
+    fn nan_is_an_error_for_agree_and_disagree() {
+        for e in [Expect::Agree, Expect::Disagree] {
+            assert_eq!(verdict_of(f64::NAN, 0.1, e), Verdict::Error);
+        }
+        assert_eq!(verdict_of(0.2, 0.1, Expect::Disagree), Verdict::Pass);
+        assert_eq!(verdict_of(0.05, 0.1, Expect::Disagree), Verdict::Fail);
+        assert_eq!(verdict_of(f64::INFINITY, 0.1, Expect::Agree), Verdict::Fail);
+    }
 }
 
 /// Write `validation.md` and `validation.json` into the report directory.

@@ -32,6 +32,17 @@ pub fn fixed_step_methods() -> impl Iterator<Item = &'static MethodEntry> {
         .filter(|m| !m.info.adaptive && !m.info.implicit)
 }
 
+/// Every method whose step `dt` sets (the registry's `step_control`: fixed steps, and
+/// `rk4-contact`'s event windows, which take steps of exactly `dt` away from contact events),
+/// without an implicit solve. The tests of order, momentum and of the smooth chain take these:
+/// `rk4-contact` is `adaptive` in the registry's derived flag (its step sequence depends on the
+/// solution), which is no reason to leave it out of the tests of a method that `dt` drives.
+pub fn dt_driven_methods() -> impl Iterator<Item = &'static MethodEntry> {
+    METHODS.iter().filter(|m| {
+        m.info.step_control != granchain::integrators::StepControl::Adaptive && !m.info.implicit
+    })
+}
+
 pub fn settings(dt: f64) -> Settings {
     Settings {
         dt,
