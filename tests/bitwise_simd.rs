@@ -562,7 +562,11 @@ fn every_level_the_cpu_has_is_compared() {
     println!(
         "SIMD levels compared bit for bit with portable on this CPU: {}; not run here: {}{}",
         names(&compared),
-        if missing.is_empty() { "none".into() } else { names(&missing) },
+        if missing.is_empty() {
+            "none".into()
+        } else {
+            names(&missing)
+        },
         if missing.contains(&Level::Avx512) {
             " (the AVX-512 kernel's lane operations are checked by the portable model in \
              avx512_lane_model_is_bitwise_portable; QEMU 7.2's TCG has no AVX-512)"
@@ -571,7 +575,11 @@ fn every_level_the_cpu_has_is_compared() {
         }
     );
     for l in &has {
-        assert!(compared.contains(l), "the CPU has {} but the tests do not compare it", l.name());
+        assert!(
+            compared.contains(l),
+            "the CPU has {} but the tests do not compare it",
+            l.name()
+        );
     }
 }
 
@@ -649,7 +657,11 @@ fn avx512_lane_model_is_bitwise_portable() {
         let mut model = vec![1.0; chain.len()];
         avx512_model_accelerations(&chain, &s.x, &mut model);
         for i in 0..model.len() {
-            assert_eq!(model[i].to_bits(), reference[i].to_bits(), "{name}: bead {i}");
+            assert_eq!(
+                model[i].to_bits(),
+                reference[i].to_bits(),
+                "{name}: bead {i}"
+            );
         }
         if Level::supported().contains(&Level::Avx512) {
             let mut real = vec![1.0; chain.len()];
@@ -676,7 +688,9 @@ fn avx512_lane_model_is_bitwise_portable() {
 /// instead of lane 7 (an off-by-one of `valignq`) changes the accelerations.
 #[test]
 fn avx512_lane_model_catches_an_off_by_one_shift() {
-    let chain = ChainBuilder::alternating(203, 0.5, R, RHO, STEEL).build().unwrap();
+    let chain = ChainBuilder::alternating(203, 0.5, R, RHO, STEEL)
+        .build()
+        .unwrap();
     let s = messy_state(&chain);
     let mut reference = vec![0.0; chain.len()];
     chain.accelerations_at(Level::Portable, &s.x, &mut reference);
@@ -689,5 +703,9 @@ fn avx512_lane_model_catches_an_off_by_one_shift() {
     let wrong = (f(6) - f(8)) * chain.inv_mass[8];
     let right = (f(7) - f(8)) * chain.inv_mass[8];
     assert_eq!(right.to_bits(), reference[8].to_bits());
-    assert_ne!(wrong.to_bits(), reference[8].to_bits(), "messy state: contacts 6 and 7 differ");
+    assert_ne!(
+        wrong.to_bits(),
+        reference[8].to_bits(),
+        "messy state: contacts 6 and 7 differ"
+    );
 }

@@ -185,10 +185,20 @@ fn energy_on_non_smooth_walls() {
             q[2],
             q[3]
         );
+        // Order >= 3 on this non-smooth chain: each wall or bead contact event leaves an
+        // error of order (dt/t_c)^{2.5} (docs/order-on-hertz-contacts.md) whose signs vary, a
+        // random walk over the ~50 bounces, so the size is bounded but not monotone. Measured
+        // at the equal-work steps of 0.6-1.4 us: at most 1.5e-5 (yoshida6); 5e-5 allows the
+        // walk sqrt(10) more bounces' worth and fails an order-2-sized error. Yoshida 8 takes
+        // the equal-work step of its 15 evaluations, 3 us (2-5x the others' and ~3 % of a
+        // wall contact), and its substeps reach back and forth by more than dt: measured
+        // 1.2e-3, so a step above 2 us gets 2e-3: the event error of a coarse step, which
+        // this test does not resolve further.
+        let bound = if equal_work_dt(m) > 2e-6 { 2e-3 } else { 5e-5 };
         let ok = if m.info.symplectic && m.info.order <= 2 {
             ratio <= 2.0
         } else {
-            q.iter().all(|&e| e < 5e-3)
+            q.iter().all(|&e| e < bound)
         };
         if !ok {
             failures.push(format!("{}: quarters {q:?}, ratio {ratio:.2}", m.info.name));

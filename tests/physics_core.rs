@@ -275,7 +275,10 @@ fn energy_matches_the_inputs() {
     let (x, v) = compressed_state();
     let e = chain.energy(&x, &v);
     let want = energy_from_inputs(gamma, &x, &v);
-    assert!(rel(e, want) < 1e-13, "energy {e:e} vs {want:e} from the inputs");
+    assert!(
+        rel(e, want) < 1e-13,
+        "energy {e:e} vs {want:e} from the inputs"
+    );
 }
 
 /// A state with every contact of a 10-bead chain closed by 1e-6 to 1e-5 m and every bead

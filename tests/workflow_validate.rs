@@ -574,9 +574,21 @@ fn assert_k_over_m_rows_fail(r: &SuiteReport, what: &str, long_wave_too: bool) {
     for (case, check, source) in [
         ("two-body-s0.5", "contact-duration", ""),
         ("two-body-s0.5", "max-overlap", ""),
-        ("soliton-monodisperse", "soliton-speed", "discrete.speed_from_peak_velocity"),
-        ("soliton-monodisperse", "soliton-speed", "discrete.speed_from_peak_overlap"),
-        ("soliton-monodisperse", "soliton-speed", "nesterenko.speed_from_peak_velocity"),
+        (
+            "soliton-monodisperse",
+            "soliton-speed",
+            "discrete.speed_from_peak_velocity",
+        ),
+        (
+            "soliton-monodisperse",
+            "soliton-speed",
+            "discrete.speed_from_peak_overlap",
+        ),
+        (
+            "soliton-monodisperse",
+            "soliton-speed",
+            "nesterenko.speed_from_peak_velocity",
+        ),
     ]
     .into_iter()
     .filter(|r| long_wave_too || !r.2.starts_with("nesterenko"))
@@ -588,7 +600,11 @@ fn assert_k_over_m_rows_fail(r: &SuiteReport, what: &str, long_wave_too: bool) {
         );
     }
     for bead in ["final-velocity-ratio[1]", "final-velocity-ratio[2]"] {
-        assert_eq!(verdict(r, "two-body-s0.5", bead, ""), Verdict::Pass, "{what}: {bead}");
+        assert_eq!(
+            verdict(r, "two-body-s0.5", bead, ""),
+            Verdict::Pass,
+            "{what}: {bead}"
+        );
     }
     // The dimensionless ratios of the wave are the same for any k and m: they pass.
     assert_eq!(
@@ -604,7 +620,11 @@ fn planted_stiffness_without_four_thirds_fails_theory_rows() {
     assert_k_over_m_rows_fail(&r, "k without 4/3", true);
     // t_c ~ k^{-2/5}: (3/4)^{-2/5} = 1.122, the 12 % the row reports.
     let tc = rows(&r, "two-body-s0.5", "contact-duration", "")[0];
-    assert!((tc.value / tc.reference - 0.75f64.powf(-0.4)).abs() < 1e-6, "{}", tc.value / tc.reference);
+    assert!(
+        (tc.value / tc.reference - 0.75f64.powf(-0.4)).abs() < 1e-6,
+        "{}",
+        tc.value / tc.reference
+    );
 }
 
 #[test]
@@ -623,7 +643,11 @@ fn planted_wrong_density_fails_theory_rows() {
 fn planted_lost_mass_ratio_fails_the_velocity_ratios() {
     let r = planted(light_bead_from_heavy_density);
     for bead in ["final-velocity-ratio[1]", "final-velocity-ratio[2]"] {
-        assert_eq!(verdict(&r, "two-body-s0.5", bead, ""), Verdict::Fail, "{bead}");
+        assert_eq!(
+            verdict(&r, "two-body-s0.5", bead, ""),
+            Verdict::Fail,
+            "{bead}"
+        );
     }
 }
 
@@ -641,7 +665,10 @@ fn disagree_check_fails_on_agreement() {
         ..args(&cases, tmp.path(), tmp.path())
     };
     let r = run_suite(&opts).unwrap();
-    assert_eq!(verdict(&r, "bca-gamma0.1", "bca-jump-agreement", ""), Verdict::Fail);
+    assert_eq!(
+        verdict(&r, "bca-gamma0.1", "bca-jump-agreement", ""),
+        Verdict::Fail
+    );
 }
 
 /// A disagree check must state the disagreement it expects: tolerance 0 is refused.
@@ -649,8 +676,17 @@ fn disagree_check_fails_on_agreement() {
 fn disagree_check_without_expected_disagreement_is_refused() {
     let tmp = tempfile::tempdir().unwrap();
     let cases = copy_cases(tmp.path(), &["bca-gamma0.1"], |t| {
-        t.replace("tolerance = { absolute = 0.47 }", "tolerance = { absolute = 0.0 }")
+        t.replace(
+            "tolerance = { absolute = 0.47 }",
+            "tolerance = { absolute = 0.0 }",
+        )
     });
-    let err = run_suite(&args(&cases, tmp.path(), tmp.path())).err().expect("refused");
-    assert!(err.to_string().contains("states the disagreement it expects"), "{err}");
+    let err = run_suite(&args(&cases, tmp.path(), tmp.path()))
+        .err()
+        .expect("refused");
+    assert!(
+        err.to_string()
+            .contains("states the disagreement it expects"),
+        "{err}"
+    );
 }

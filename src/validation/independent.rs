@@ -60,7 +60,13 @@ pub fn beads(c: &ChainConfig) -> Result<Vec<Bead>, String> {
         ChainKind::Uniform => vec![bead(c.density); n],
         // Bead 1 (index 0) heavy, then alternating.
         ChainKind::Alternating { gamma } => (0..n)
-            .map(|i| if i % 2 == 0 { heavy } else { bead(gamma * c.density) })
+            .map(|i| {
+                if i % 2 == 0 {
+                    heavy
+                } else {
+                    bead(gamma * c.density)
+                }
+            })
             .collect(),
         ChainKind::TwoSegment {
             gamma,

@@ -11,9 +11,9 @@
 //! `granchain validate --bless`, with a header saying what produced them.
 
 use super::case::{Case, Observable};
+use super::independent::{self, collision, wave, Bead};
 use crate::chain::Chain;
 use crate::integrators::MethodInfo;
-use super::independent::{self, collision, wave, Bead};
 use crate::theory::nesterenko;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -134,7 +134,10 @@ impl Ctx<'_> {
         if !a.v_m.is_finite() {
             return Err(ReferenceError::NeedsWave);
         }
-        let b = *self.beads()?.get(mid - 1).ok_or(ReferenceError::NeedsWave)?;
+        let b = *self
+            .beads()?
+            .get(mid - 1)
+            .ok_or(ReferenceError::NeedsWave)?;
         Ok((a, b))
     }
 }
