@@ -268,7 +268,7 @@ fn killed_run_leaves_no_partial_file() {
     };
     // Kill at `f` x the run's duration; check every file present; say whether the kill came
     // before any file (-1), inside the writing phase (0) or after the last (+1).
-    let mut kill_at = |k: usize, f: f64| -> i32 {
+    let kill_at = |k: usize, f: f64| -> i32 {
         let out = tmp.path().join(format!("k{k}"));
         let mut child = granchain()
             .args(["run", cfg.to_str().unwrap(), "--out", out.to_str().unwrap()])

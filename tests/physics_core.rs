@@ -291,7 +291,13 @@ fn compressed_state() -> (Vec<f64>, Vec<f64>) {
 
 /// The alternating chain's energy at `(x, v)` from the inputs (bead 1 heavy).
 fn energy_from_inputs(gamma: f64, x: &[f64], v: &[f64]) -> f64 {
-    let bead = |i: usize| steel_bead(if i % 2 == 0 { RHO } else { gamma * RHO });
+    let bead = |i: usize| {
+        steel_bead(if i.is_multiple_of(2) {
+            RHO
+        } else {
+            gamma * RHO
+        })
+    };
     let kinetic: f64 = (0..10).map(|i| 0.5 * bead(i).mass * v[i] * v[i]).sum();
     let potential: f64 = (0..9)
         .map(|i| independent::contact_energy(&bead(i), &bead(i + 1), x[i] - x[i + 1]))

@@ -545,7 +545,7 @@ fn compare(c: &Case, o: &Outcome, reference: Result<Value, String>) -> Row {
                 .enumerate()
                 .fold((0, -1.0f64), |m, (i, e)| {
                     // The worst entry; a NaN one is the worst of all.
-                    if !m.1.is_nan() && !(e <= m.1) {
+                    if !m.1.is_nan() && (e.is_nan() || e > m.1) {
                         (i, e)
                     } else {
                         m
@@ -588,23 +588,6 @@ fn verdict_of(error: f64, tol: f64, expect: Expect) -> Verdict {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// A NaN passes no check, in particular no "disagree" one (whose pass is "beyond the
-    /// tolerance", which a NaN compared as infinity used to be).
-    #[test]
-    fn nan_is_an_error_for_agree_and_disagree() {
-        for e in [Expect::Agree, Expect::Disagree] {
-            assert_eq!(verdict_of(f64::NAN, 0.1, e), Verdict::Error);
-        }
-        assert_eq!(verdict_of(0.2, 0.1, Expect::Disagree), Verdict::Pass);
-        assert_eq!(verdict_of(0.05, 0.1, Expect::Disagree), Verdict::Fail);
-        assert_eq!(verdict_of(f64::INFINITY, 0.1, Expect::Agree), Verdict::Fail);
-    }
-}
-
 /// Write `validation.md` and `validation.json` into the report directory.
 pub fn write_reports(opts: &Options, r: &SuiteReport) -> Result<Vec<PathBuf>, ValidationError> {
     let dir = &opts.reports;
@@ -622,4 +605,21 @@ pub fn write_reports(opts: &Options, r: &SuiteReport) -> Result<Vec<PathBuf>, Va
         report::json(&r.rows, r.quick, r.wall_seconds, &r.blessed, &opts.cases),
     )?;
     Ok(vec![md, js])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A NaN passes no check, in particular no "disagree" one (whose pass is "beyond the
+    /// tolerance", which a NaN compared as infinity used to be).
+    #[test]
+    fn nan_is_an_error_for_agree_and_disagree() {
+        for e in [Expect::Agree, Expect::Disagree] {
+            assert_eq!(verdict_of(f64::NAN, 0.1, e), Verdict::Error);
+        }
+        assert_eq!(verdict_of(0.2, 0.1, Expect::Disagree), Verdict::Pass);
+        assert_eq!(verdict_of(0.05, 0.1, Expect::Disagree), Verdict::Fail);
+        assert_eq!(verdict_of(f64::INFINITY, 0.1, Expect::Agree), Verdict::Fail);
+    }
 }
