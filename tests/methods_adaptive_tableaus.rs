@@ -133,7 +133,15 @@ fn dopri5_order_conditions() {
     for (got, want) in c.iter().zip([0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0]) {
         assert!((got - want).abs() < 1e-14, "node {got} != {want}");
     }
-    check_rk("dopri5 b", &a, &dopri5::b(), 5, 1e-14);
+    // The order the registry claims (what `granchain methods`, study and advise use), not a
+    // number typed here.
+    check_rk(
+        "dopri5 b",
+        &a,
+        &dopri5::b(),
+        registry_order("dopri5"),
+        1e-14,
+    );
     check_rk("dopri5 bhat", &a, &dopri5::bhat(), 4, 1e-14);
 }
 
@@ -141,7 +149,7 @@ fn dopri5_order_conditions() {
 fn dop853_order_conditions() {
     let a = dop853::a();
     let b = dop853::b();
-    check_rk("dop853 b", &a, &b, 8, 1e-13);
+    check_rk("dop853 b", &a, &b, registry_order("dop853"), 1e-13);
     let bhat5: Vec<f64> = b.iter().zip(dop853::e5()).map(|(b, e)| b - e).collect();
     let bhat3: Vec<f64> = b.iter().zip(dop853::e3()).map(|(b, e)| b - e).collect();
     check_rk("dop853 bhat5", &a, &bhat5, 5, 1e-13);
@@ -188,7 +196,10 @@ fn rkn64_conditions() {
     let sum = |w: &[f64], f: &dyn Fn(usize) -> f64| (0..s).map(|i| w[i] * f(i)).sum::<f64>();
     let bvh: Vec<f64> = p.bv.iter().zip(&p.ev).map(|(b, e)| b - e).collect();
     let bxh: Vec<f64> = p.bx.iter().zip(&p.ex).map(|(b, e)| b - e).collect();
-    for (w, wx, order) in [(&p.bv, &p.bx, 6), (&bvh, &bxh, 4)] {
+    for (w, wx, order) in [
+        (&p.bv, &p.bx, registry_order("rkn64") as i32),
+        (&bvh, &bxh, 4),
+    ] {
         // Quadrature conditions: sum bv c^k = 1/(k+1), sum bx c^k = 1/((k+1)(k+2)).
         for k in 0..order {
             close(
@@ -274,4 +285,9 @@ fn local_orders_numerically() {
             );
         }
     }
+}
+
+/// The classical order the registry gives `name`.
+fn registry_order(name: &str) -> usize {
+    granchain::integrators::find(name).unwrap().info.order as usize
 }

@@ -98,3 +98,60 @@ fn adaptive_step_does_not_allocate() {
     }
     assert!(names.len() >= 6, "tested {names:?}");
 }
+
+/// Every other method of the registry (diffsol's solvers, and any method added later that is
+/// neither fixed-step nor one of granchain's own adaptive engines) enters through the registry:
+/// its allocations per step are measured and printed, and must not grow over the run (an
+/// allocation kept per step, a leak or a history that grows, doubles the count of the second
+/// half). diffsol's solvers allocate inside diffsol per step; zero is not asked of them, only
+/// that the count stays flat.
+#[test]
+fn every_other_method_allocates_a_flat_amount_per_step() {
+    let chain = paper_chain(40, 0.5).build().unwrap();
+    let s0 = struck(&chain, 1.0);
+    let fixed: Vec<&str> = fixed_step_methods().map(|m| m.info.name).collect();
+    let others = granchain::integrators::METHODS.iter().filter(|m| {
+        !fixed.contains(&m.info.name)
+            && !matches!(m.scheme, Scheme::EmbeddedPair(_))
+            && m.info.step_control != StepControl::EventWindows
+    });
+    let mut measured = Vec::new();
+    for m in others {
+        let mut method = (m.make)(&granchain::integrators::Settings {
+            dt: 1e-7,
+            rtol: 1e-8,
+            atol: None,
+        });
+        method.start(&chain, &s0).unwrap();
+        let (mut cur, mut next) = (s0.clone(), State::zeros(chain.len()));
+        let mut c = Counters::default();
+        for _ in 0..5 {
+            method.step(&chain, &cur, &mut next, 1.0, &mut c).unwrap();
+            std::mem::swap(&mut cur, &mut next);
+        }
+        let mut halves = [0u64; 2];
+        for h in &mut halves {
+            let before = ALLOCS.with(|a| a.get());
+            for _ in 0..150 {
+                method.step(&chain, &cur, &mut next, 1.0, &mut c).unwrap();
+                std::mem::swap(&mut cur, &mut next);
+            }
+            *h = ALLOCS.with(|a| a.get()) - before;
+        }
+        println!(
+            "{:14} allocations per step: {:.1} (first 150 steps), {:.1} (next 150)",
+            m.info.name,
+            halves[0] as f64 / 150.0,
+            halves[1] as f64 / 150.0
+        );
+        // Flat: the second half within 20 % (plus one per step of slack for diffsol's
+        // occasional Jacobian refresh) of the first.
+        assert!(
+            halves[1] as f64 <= 1.2 * halves[0] as f64 + 150.0,
+            "{}: allocations grow over the run: {halves:?}",
+            m.info.name
+        );
+        measured.push(m.info.name);
+    }
+    println!("measured through the registry: {measured:?}");
+}

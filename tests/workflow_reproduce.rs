@@ -158,6 +158,49 @@ fn reduced_reproduction_verdicts_schema_and_determinism() {
         "3 gammas of Fig. 4 and gamma = 1, beads 1..100"
     );
 
+    // The numbers, not only the verdicts, against values computed from the inputs (E, nu, R,
+    // density, striker speed) by the independent module: at gamma = 1 the chain is the
+    // monodisperse one, whose equal-mass striker launches the exact discrete wave of
+    // amplitude 0.6816315 v1, speed 2R 0.907470 (k/m)^{2/5} v_m^{1/5} (docs/model.md). A
+    // stiffness or mass off by any factor moves the speed by that factor^{2/5}; every
+    // relative claim would survive it, these rows do not.
+    use granchain::validation::independent::{self, wave};
+    let cfg = Config::default();
+    let bead = independent::beads(&cfg.chain).unwrap()[0];
+    let v1 = cfg.initial.striker_velocity;
+    let want_vm = 0.6816315 * v1; // docs/model.md, equal-mass striker (7 digits)
+    let want_speed = wave::discrete_speed_from_peak_velocity(&bead, want_vm);
+    let at_one: Vec<&Vec<String>> = rows.iter().filter(|r| num(&r[0]) == 1.0).collect();
+    let mut worst_vm = 0.0f64;
+    for r in at_one
+        .iter()
+        .filter(|r| (40..=100).contains(&(num(&r[1]) as usize)))
+    {
+        worst_vm = worst_vm.max((num(&r[3]) / want_vm - 1.0).abs());
+    }
+    // 7-digit constant (1e-7); Verlet at dt = 4e-8 s (6e-4 of the natural time) errs by
+    // ~(dt/T0)^2 = 4e-7; the wave is within 1e-8 of its final amplitude by bead 30.
+    assert!(
+        worst_vm < 1e-5,
+        "gamma = 1 amplitude off the exact wave's by {worst_vm:e}"
+    );
+    let (_, speeds) = read_csv(d1.path(), "fig5_speed.csv");
+    let mut worst_speed = 0.0f64;
+    for r in speeds
+        .iter()
+        .filter(|r| num(&r[0]) == 1.0 && (40..100).contains(&(num(&r[1]) as usize)))
+    {
+        worst_speed = worst_speed.max((num(&r[4]) / want_speed - 1.0).abs());
+    }
+    // One pair's Delta t from two Hermite-interpolated peak times (O(dt^4)) on a trajectory
+    // with error ~(dt/T0)^2 = 4e-7; the 6-digit constant adds 6e-7: 1e-5 allows ten times
+    // that, and a 2x stiffness error (32 %) or a 1 % density error (0.4 %) fails.
+    assert!(
+        worst_speed < 1e-5,
+        "gamma = 1 pulse speed off the exact wave's ({want_speed:.4} m/s) by {worst_speed:e}"
+    );
+    println!("gamma = 1: amplitude within {worst_vm:.1e}, pair speeds within {worst_speed:.1e} of the exact discrete wave ({want_speed:.4} m/s) from the inputs");
+
     // The report's own checks. Boundary: N = 200 and a later stop must not change anything
     // (the pulse never reaches the end and every largest maximum has happened), so the
     // numbers agree to rounding. Accuracy: halving dt moves arrival times, amplitudes and

@@ -176,12 +176,12 @@ fn report_md(a: &Analysis, results: &[RunResult], checks: &[CheckRow]) -> String
     );
     m.figure(
         "fig4_peak_velocity",
-        &format!("Amplitude (first peak velocity) of every bead up to {last} (the paper's Fig. 4) for gamma = {}: filled circles heavy beads, open circles light beads, dashed the gamma = 1 amplitude, grey the binary-collision approximation (BCA, v_(k+1) = 2 v_k/(1+s), s = m_(k+1)/m_k, from the striker's 1 m/s). The BCA gets the zig-zag but far too much decay; at gamma = 0.1 it is at {:.2} m/s by bead 3 and soon leaves the axis. Green diamonds: a bead's largest peak where it is not its first; at gamma = 0.1 light beads 4-12 have a small first hump (~0.34 m/s, before the heavy bead in front of them peaks) and a larger second one.", pg(&p.peak_gammas), bca::alternating_peaks(0.1, 3, 1.0)[2]),
+        &format!("Amplitude (first peak velocity) of every bead up to {last} (the paper's Fig. 4) for gamma = {}: filled circles heavy beads, open circles light beads, dashed the gamma = 1 amplitude, grey the binary-collision approximation (BCA, v_(k+1) = 2 v_k/(1+s), s = m_(k+1)/m_k, from the striker's 1 m/s). The BCA gets the zig-zag but far too much decay; at gamma = 0.1 it is at {:.2} m/s by bead 3 and soon leaves the axis. Green diamonds: a bead's largest peak where it is not its first{}", pg(&p.peak_gammas), bca::alternating_peaks(0.1, 3, 1.0)[2], two_humps_sentence(a, last)),
         &["fig4_peak_velocity.csv"],
     );
     m.figure(
         "fig5_speed",
-        &format!("Pulse speed v_SW = 2R/Delta t across each pair (j, j+1) (the paper's Fig. 5), gamma = {}: filled circles heavy->light, open circles light->heavy contacts, dashed gamma = 1 ({:.1} m/s). The first pairs show the pulse forming; at gamma = 0.1 the first-peak times of pairs 3-12 give Delta t < 0 (a light bead's first hump comes before the heavy bead's peak); such early points outside the axis range are omitted from the plot and kept in the CSV.", pg(&p.peak_gammas), mean((p.near_pairs.0..last).map(|j| a.at(1.0).speed(j, a.radius)))),
+        &format!("Pulse speed v_SW = 2R/Delta t across each pair (j, j+1) (the paper's Fig. 5), gamma = {}: filled circles heavy->light, open circles light->heavy contacts, dashed gamma = 1 ({:.1} m/s). The first pairs show the pulse forming{}", pg(&p.peak_gammas), mean((p.near_pairs.0..last).map(|j| a.at(1.0).speed(j, a.radius))), early_pairs_sentence(a, last)),
         &["fig5_speed.csv"],
     );
     m.figure(
@@ -274,9 +274,10 @@ fn report_md(a: &Analysis, results: &[RunResult], checks: &[CheckRow]) -> String
     check_table(&mut m, checks, "boundary", "gamma");
     m.heading(2, "Accuracy of the reproduction");
     m.para(&format!(
-        "The same quantities from a rerun of gammas {} with dt halved ({:e} s; velocity Verlet is second order, so the error of the main runs is about 4/3 of these differences), relative to the main runs:",
+        "The same quantities from a rerun of gammas {} with dt halved ({:e} s; {}), relative to the main runs:",
         pg(&p.accuracy_gammas),
-        c.integrator.dt / 2.0
+        c.integrator.dt / 2.0,
+        halving_sentence(&c.integrator.method)
     ));
     check_table(&mut m, checks, "accuracy", "gamma");
     m.heading(2, "Runs");
@@ -290,4 +291,75 @@ fn report_md(a: &Analysis, results: &[RunResult], checks: &[CheckRow]) -> String
         total_steps
     ));
     m.into_string()
+}
+
+/// "Error of the main runs from the dt-halved difference": `2^p / (2^p - 1)` times the
+/// difference for a method of observed order p. Across Hertz contact events no method shows
+/// more than about 2.5 (docs/order-on-hertz-contacts.md), so orders above 2 are bounded by the
+/// second-order factor (an overestimate of their error), and the sentence says so.
+fn halving_sentence(method: &str) -> String {
+    let order = crate::integrators::find(method).map_or(0, |m| m.info.order);
+    let name = if method == "velocity-verlet" {
+        "velocity Verlet".to_string()
+    } else {
+        format!("`{method}`")
+    };
+    let ordinal = ["zeroth", "first", "second", "third", "fourth"]
+        .get(order as usize)
+        .map_or(format!("order-{order}"), |s| s.to_string());
+    match order {
+        1 => format!("{name} is {ordinal} order, so the error of the main runs is about 2 times these differences"),
+        2 => format!("{name} is {ordinal} order, so the error of the main runs is about 4/3 of these differences"),
+        _ => format!("{name} is of order {order} on smooth problems but near 2.5 across the contact events of a Hertz chain, so the error of the main runs is at most about 4/3 of these differences"),
+    }
+}
+
+/// The light beads at gamma = 0.1 whose first hump is not their largest peak, with the mean
+/// first-hump velocity, as a sentence ending the Fig. 4 caption; `.` alone when gamma = 0.1
+/// is not in the plan or no bead has two humps.
+fn two_humps_sentence(a: &Analysis, last: usize) -> String {
+    let Some(r) = a.main.iter().find(|r| crate::reproduce::checks::same(r.gamma, 0.1)) else {
+        return ".".into();
+    };
+    let beads: Vec<(usize, f64)> = (2..=last.min(r.first.len()))
+        .step_by(2)
+        .filter_map(|j| match (r.first[j - 1], r.largest[j - 1]) {
+            (Some(f), Some(l)) if l.time > f.time && l.velocity > f.velocity => Some((j, f.velocity)),
+            _ => None,
+        })
+        .collect();
+    match (beads.first(), beads.last()) {
+        (Some(lo), Some(hi)) => format!(
+            "; at gamma = 0.1 light beads {}-{} ({} of them) have a small first hump (~{:.2} m/s, before the heavy bead in front of them peaks) and a larger second one.",
+            lo.0,
+            hi.0,
+            beads.len(),
+            mean(beads.iter().map(|b| b.1))
+        ),
+        _ => ".".into(),
+    }
+}
+
+/// The pairs (j, j+1) at gamma = 0.1 whose first-peak times give Delta t < 0, as a sentence of
+/// the Fig. 5 caption (only the part about the early points when there are none).
+fn early_pairs_sentence(a: &Analysis, last: usize) -> String {
+    let tail = "; such early points outside the axis range are omitted from the plot and kept in the CSV.";
+    let Some(r) = a.main.iter().find(|r| crate::reproduce::checks::same(r.gamma, 0.1)) else {
+        return ".".into();
+    };
+    let pairs: Vec<usize> = (1..last.min(r.first.len()))
+        .filter(|&j| match (r.first[j - 1], r.first[j]) {
+            (Some(x), Some(y)) => y.time < x.time,
+            _ => false,
+        })
+        .collect();
+    match (pairs.first(), pairs.last()) {
+        (Some(lo), Some(hi)) => format!(
+            "; at gamma = 0.1 the first-peak times of the {} pairs from ({lo}, {}) to ({hi}, {}) give Delta t < 0 (a light bead's first hump comes before the heavy bead's peak){tail}",
+            pairs.len(),
+            lo + 1,
+            hi + 1
+        ),
+        _ => ".".into(),
+    }
 }
