@@ -101,12 +101,11 @@ fn adaptive_step_does_not_allocate() {
 
 /// Every other method of the registry (diffsol's solvers, and any method added later that is
 /// neither fixed-step nor one of granchain's own adaptive engines) enters through the registry:
-/// its allocations per step are measured and printed, and must not grow over the run (an
-/// allocation kept per step, a leak or a history that grows, doubles the count of the second
-/// half). diffsol's solvers allocate inside diffsol per step; zero is not asked of them, only
-/// that the count stays flat.
+/// its allocations per step after start-up are measured, printed, and must be zero, as they
+/// are for granchain's own methods (measured zero for bdf, tr-bdf2, esdirk34 and tsit45 over
+/// 300 steps with contact events).
 #[test]
-fn every_other_method_allocates_a_flat_amount_per_step() {
+fn every_other_method_does_not_allocate_per_step() {
     let chain = paper_chain(40, 0.5).build().unwrap();
     let s0 = struck(&chain, 1.0);
     let fixed: Vec<&str> = fixed_step_methods().map(|m| m.info.name).collect();
@@ -144,13 +143,7 @@ fn every_other_method_allocates_a_flat_amount_per_step() {
             halves[0] as f64 / 150.0,
             halves[1] as f64 / 150.0
         );
-        // Flat: the second half within 20 % (plus one per step of slack for diffsol's
-        // occasional Jacobian refresh) of the first.
-        assert!(
-            halves[1] as f64 <= 1.2 * halves[0] as f64 + 150.0,
-            "{}: allocations grow over the run: {halves:?}",
-            m.info.name
-        );
+        assert_eq!(halves, [0, 0], "{}: allocations per step", m.info.name);
         measured.push(m.info.name);
     }
     println!("measured through the registry: {measured:?}");

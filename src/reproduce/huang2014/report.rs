@@ -314,8 +314,8 @@ fn halving_sentence(method: &str) -> String {
     }
 }
 
-/// The light beads at gamma = 0.1 whose first hump is not their largest peak, with the mean
-/// first-hump velocity, as a sentence ending the Fig. 4 caption; `.` alone when gamma = 0.1
+/// The light beads at gamma = 0.1 whose first hump is not their largest peak and comes before
+/// the heavy bead in front of them peaks, with the range of the first humps' velocities, as a sentence ending the Fig. 4 caption; `.` alone when gamma = 0.1
 /// is not in the plan or no bead has two humps.
 fn two_humps_sentence(a: &Analysis, last: usize) -> String {
     let Some(r) = a.main.iter().find(|r| crate::reproduce::checks::same(r.gamma, 0.1)) else {
@@ -323,18 +323,24 @@ fn two_humps_sentence(a: &Analysis, last: usize) -> String {
     };
     let beads: Vec<(usize, f64)> = (2..=last.min(r.first.len()))
         .step_by(2)
-        .filter_map(|j| match (r.first[j - 1], r.largest[j - 1]) {
-            (Some(f), Some(l)) if l.time > f.time && l.velocity > f.velocity => Some((j, f.velocity)),
+        .filter_map(|j| match (r.first[j - 1], r.largest[j - 1], r.first[j - 2]) {
+            // A larger later peak, and the first hump before the heavy bead in front peaks.
+            (Some(f), Some(l), Some(front))
+                if l.time > f.time && l.velocity > f.velocity && f.time < front.time =>
+            {
+                Some((j, f.velocity))
+            }
             _ => None,
         })
         .collect();
     match (beads.first(), beads.last()) {
         (Some(lo), Some(hi)) => format!(
-            "; at gamma = 0.1 light beads {}-{} ({} of them) have a small first hump (~{:.2} m/s, before the heavy bead in front of them peaks) and a larger second one.",
+            "; at gamma = 0.1 light beads {}-{} ({} of them) have a small first hump ({:.2}-{:.2} m/s, before the heavy bead in front of them peaks) and a larger second one.",
             lo.0,
             hi.0,
             beads.len(),
-            mean(beads.iter().map(|b| b.1))
+            beads.iter().fold(f64::INFINITY, |m, b| m.min(b.1)),
+            beads.iter().fold(0.0f64, |m, b| m.max(b.1))
         ),
         _ => ".".into(),
     }
