@@ -5,6 +5,7 @@
 //! (tests/cli_layering.rs checks this).
 
 pub mod advise;
+pub mod export;
 pub mod failure;
 pub mod methods;
 pub mod progress;
@@ -14,6 +15,7 @@ pub mod run;
 pub mod study;
 pub mod sweep;
 pub mod validate;
+pub mod verify;
 
 use clap::{Parser, Subcommand};
 
@@ -55,6 +57,10 @@ pub enum Command {
     Study(study::StudyArgs),
     /// Recommend the cheapest method and setting that meet a tolerance (pilot runs).
     Advise(advise::AdviseArgs),
+    /// Write a runnable input for another engine (LAMMPS) that computes a config's chain.
+    Export(export::ExportArgs),
+    /// Check another engine's run (a LAMMPS dump) against granchain and the theory.
+    Verify(verify::VerifyArgs),
 }
 
 /// Run one parsed command line.
@@ -71,6 +77,8 @@ pub fn main_with(cli: Cli) -> Result<(), Failure> {
         Command::Report(a) => report::command(a),
         Command::Study(a) => study::cmd_study(a),
         Command::Advise(a) => advise::cmd_advise(a),
+        Command::Export(a) => export::command(a),
+        Command::Verify(a) => verify::command(a),
     }
 }
 
