@@ -501,8 +501,14 @@ fn fwhm(s: &Sampled, i: usize, peak: (f64, f64)) -> f64 {
 
 /// Contact forces rebuilt from per-bead forces: `F_0 = F_ext - m_0 a_0`,
 /// `F_j = F_{j-1} - m_j a_j` (compression positive), with overlaps from displacements.
-fn contact_samples(chain: &Chain, s: &Sampled, min_overlap: f64) -> Vec<Vec<(f64, f64)>> {
+/// Only overlaps above `min_fraction` of the largest one the code reached are kept: below,
+/// the rebuilt force is a small difference of large sums.
+fn contact_samples(chain: &Chain, s: &Sampled, min_fraction: f64) -> Vec<Vec<(f64, f64)>> {
     let n = chain.len();
+    let largest = (0..s.t.len())
+        .flat_map(|k| (0..n - 1).map(move |j| (k, j)))
+        .fold(0.0f64, |m, (k, j)| m.max(chain.overlap(&s.u[k], j)));
+    let min_overlap = min_fraction * largest;
     let mut per = vec![Vec::new(); n - 1];
     for k in 0..s.t.len() {
         let mut f = chain.left_external_force();
@@ -800,9 +806,8 @@ pub fn verify_dump(dump: &Dump, path: &str, opts: &Options) -> Result<Verificati
         format!("an engine may drift up to twice granchain's velocity Verlet at this dt, plus the potential's rounding {e_round:.1e}")));
 
     // The contact law the engine applied.
-    let min_d = 0.05 * delta_ref;
-    let per_e = contact_samples(&chain, &engine, min_d);
-    let per_g = contact_samples(&chain, &g, min_d);
+    let per_e = contact_samples(&chain, &engine, 0.05);
+    let per_g = contact_samples(&chain, &g, 0.05);
     let mut classes: Vec<((u32, u32), Vec<usize>)> = Vec::new();
     for j in 0..n - 1 {
         let (a, b) = (dump.types[j].min(dump.types[j + 1]), dump.types[j].max(dump.types[j + 1]));
@@ -815,12 +820,13 @@ pub fn verify_dump(dump: &Dump, path: &str, opts: &Options) -> Result<Verificati
         let given: Vec<(String, String)> = inp.laws.iter().map(|l| l.types.clone()).collect();
         classes.iter().filter(|((a, b), _)| a != b && !given.iter().any(|(x, y)| covers(x, *a) && covers(y, *b) || covers(x, *b) && covers(y, *a))).map(|((a, b), _)| format!("{a}-{b}")).collect()
     }).unwrap_or_default();
+    let several_types = dump.types.iter().any(|&t| t != dump.types[0]);
     let mut law_causes = Vec::new();
     for ((a, b), contacts) in &classes {
         let (Some((ne, re)), Some((ng, rg))) = (fit_law(&chain, &per_e, contacts), fit_law(&chain, &per_g, contacts)) else {
             continue;
         };
-        let name = if classes.len() > 1 { format!(" (contacts of types {a}-{b})") } else { String::new() };
+        let name = if several_types { format!(" (contacts of types {a}-{b})") } else { String::new() };
         let tol_n = 2.0 * (ng - n_exp).abs() + 1e-6;
         rows.push(Row::new("contact law", format!("exponent n of F = k delta^n, fitted to the dumped forces{name}"), ne, n_exp, "theory", ne - n_exp, tol_n,
             format!("twice the same fit's error on granchain's frames ({:.1e}) + 1e-6", (ng - n_exp).abs())));
@@ -839,7 +845,7 @@ pub fn verify_dump(dump: &Dump, path: &str, opts: &Options) -> Result<Verificati
             };
             law_causes.push(Cause { name: "linear-spring", text: format!(
                 "a linear spring where Hertz was meant: the {} contacts{} follow F = k delta with k = {k_lin:.4e} N/m (fitted exponent {ne:.3}), not k_n delta^{n_exp}{hint}",
-                contacts.len(), if classes.len() > 1 { format!(" between types {a} and {b}") } else { String::new() }) });
+                contacts.len(), if several_types { format!(" between types {a} and {b}") } else { String::new() }) });
         } else if (ne - n_exp).abs() <= tol_n.max(0.01) && (ratio_e - 1.0).abs() > tol_k {
             law_causes.push(Cause { name: "stiffness", text: format!(
                 "the right law with the wrong stiffness{name}: the engine's force is {ratio_e:.6} times granchain's k_n delta^{n_exp}. k_n = (4/3) E* sqrt(R_eff): an effective modulus E* off by that factor (check E and nu in pair_coeff; E* = E/(2(1-nu^2)) for one material), or R_eff off by its square (check the diameters)") });
