@@ -73,7 +73,7 @@ pub struct SuiteArgs {
     /// Where each case's input, dump and report are written.
     #[arg(long, value_name = "DIR", default_value = "out/verify-suite/lammps")]
     pub work: PathBuf,
-    /// Where the summary (report.md) and each case's report are copied.
+    /// Where the summary (report.md) and each case's report and SVG figure are copied.
     #[arg(long, value_name = "DIR", default_value = "reports/verify-lammps")]
     pub reports: PathBuf,
     /// The engine's package version, written beside its version line (e.g. from dpkg).
@@ -160,7 +160,7 @@ fn cmd_suite(a: SuiteArgs) -> Result<(), Failure> {
     crate::output::write_atomic(&a.reports.join("report.md"), md.as_bytes())
         .map_err(|e| Failure::run(format!("{}: {e}", a.reports.display())))?;
     for c in &r.cases {
-        for (from, to) in [("report.md", format!("{}.md", c.case.name)), ("verify.svg", format!("{}.svg", c.case.name)), ("verify.png", format!("{}.png", c.case.name))] {
+        for (from, to) in [("report.md", format!("{}.md", c.case.name)), ("verify.svg", format!("{}.svg", c.case.name))] {
             let src = c.dir.join(from);
             if src.exists() {
                 let mut bytes = std::fs::read(&src).map_err(|e| Failure::run(format!("{}: {e}", src.display())))?;

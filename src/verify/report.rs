@@ -94,6 +94,8 @@ pub fn markdown(v: &Verification, title: &str, figure: Option<&str>) -> String {
 /// The figure of `v` named `stem`.
 pub fn figure(v: &Verification, stem: &str) -> Figure {
     let p = &v.probe;
+    // At most about 1000 points per curve keeps the SVG small; the dump's frames are dense.
+    let every = (p.time.len() / 1000).max(1);
     let ms = |t: f64| t * 1e3;
     let line = |w: u32, dashed: bool| Style::Line { width: w, dashed };
     let vel = Panel {
@@ -101,20 +103,25 @@ pub fn figure(v: &Verification, stem: &str) -> Figure {
         x: Axis::new("t (ms)", None),
         y: Axis::new("v (m/s)", None),
         series: vec![
-            Series::new("engine", PALETTE[2], line(3, false), p.time.iter().zip(&p.engine).map(|(&t, &x)| (ms(t), x)).collect()),
-            Series::new("granchain", PALETTE[0], line(1, true), p.time.iter().zip(&p.granchain).map(|(&t, &x)| (ms(t), x)).collect()),
+            Series::new("engine", PALETTE[2], line(3, false), p.time.iter().zip(&p.engine).step_by(every).map(|(&t, &x)| (ms(t), x)).collect()),
+            Series::new("granchain", PALETTE[0], line(1, true), p.time.iter().zip(&p.granchain).step_by(every).map(|(&t, &x)| (ms(t), x)).collect()),
         ],
         legend: LegendAt::UpperRight,
     };
+    // Tick labels stay short: the difference is drawn in units of a power of ten.
+    let d: Vec<f64> = p.engine.iter().zip(&p.granchain).map(|(&a, &b)| (a - b) / p.scale).collect();
+    let d_max = d.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let e10 = if d_max > 0.0 { d_max.log10().floor() as i32 } else { 0 };
+    let unit = 10f64.powi(e10);
     let diff = Panel {
         title: "engine - granchain".into(),
         x: Axis::new("t (ms)", None),
-        y: Axis::new("(v_engine - v_granchain) / v_max", None),
+        y: Axis::new(format!("(v_engine - v_granchain)/v_max, 1e{e10}"), None),
         series: vec![Series::new(
             "difference",
             PALETTE[1],
             line(1, false),
-            p.time.iter().zip(p.engine.iter().zip(&p.granchain)).map(|(&t, (&a, &b))| (ms(t), (a - b) / p.scale)).collect(),
+            p.time.iter().zip(&d).step_by(every).map(|(&t, &x)| (ms(t), x / unit)).collect(),
         )],
         legend: LegendAt::UpperRight,
     };
