@@ -51,10 +51,22 @@ fn a_granchain_run_in_dump_format_agrees() {
     let d = verify::granchain_dump(&c, 50).unwrap();
     let p = write_dump(dir.path(), &d);
     let v = verify::verify(&opts(&p, &c)).unwrap();
-    let failed: Vec<String> = v.failures().iter().map(|r| format!("{} {}: {:e} > {:e}", r.check, r.quantity, r.difference, r.tolerance)).collect();
+    let failed: Vec<String> = v
+        .failures()
+        .iter()
+        .map(|r| {
+            format!(
+                "{} {}: {:e} > {:e}",
+                r.check, r.quantity, r.difference, r.tolerance
+            )
+        })
+        .collect();
     assert!(v.agrees(), "{failed:?}");
     // The theory of a struck uniform chain applies and is checked.
-    assert!(v.rows.iter().any(|r| r.quantity.contains("solitary wave: speed")));
+    assert!(v
+        .rows
+        .iter()
+        .any(|r| r.quantity.contains("solitary wave: speed")));
     assert!(v.causes.is_empty());
 }
 
@@ -72,13 +84,28 @@ fn a_linear_spring_is_recognised() {
     let p = write_dump(dir.path(), &verify::granchain_dump(&linear, 20).unwrap());
     let v = verify::verify(&opts(&p, &hertz)).unwrap();
     assert!(!v.agrees());
-    let c = v.causes.iter().find(|c| c.name == "linear-spring").unwrap_or_else(|| panic!("{:?}", v.causes));
+    let c = v
+        .causes
+        .iter()
+        .find(|c| c.name == "linear-spring")
+        .unwrap_or_else(|| panic!("{:?}", v.causes));
     assert!(c.text.contains("F = k delta"), "{}", c.text);
     // Exit code 1 and the cause on the command line too.
     let cfg = dir.path().join("hertz.toml");
     std::fs::write(&cfg, CHAIN).unwrap();
-    let out = bin().args(["verify", "lammps"]).arg(&p).arg("--config").arg(&cfg).output().unwrap();
-    assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = bin()
+        .args(["verify", "lammps"])
+        .arg(&p)
+        .arg("--config")
+        .arg(&cfg)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(String::from_utf8_lossy(&out.stdout).contains("likely cause (linear-spring)"));
     assert!(dir.path().join("report.md").exists() && dir.path().join("verify.svg").exists());
 }
@@ -95,7 +122,11 @@ fn a_wrong_modulus_is_recognised() {
     let p = write_dump(dir.path(), &verify::granchain_dump(&stiff, 50).unwrap());
     let v = verify::verify(&opts(&p, &right)).unwrap();
     assert!(!v.agrees());
-    let c = v.causes.iter().find(|c| c.name == "stiffness").unwrap_or_else(|| panic!("{:?}", v.causes));
+    let c = v
+        .causes
+        .iter()
+        .find(|c| c.name == "stiffness")
+        .unwrap_or_else(|| panic!("{:?}", v.causes));
     assert!(c.text.contains("1.02"), "{}", c.text);
 }
 
@@ -112,10 +143,20 @@ fn verify_text(text: &str) -> (Option<i32>, String) {
     let out = bin()
         .args(["verify", "lammps"])
         .arg(&p)
-        .args(["--youngs-modulus", "193e9", "--poisson-ratio", "0.3", "--dt", "1e-7"])
+        .args([
+            "--youngs-modulus",
+            "193e9",
+            "--poisson-ratio",
+            "0.3",
+            "--dt",
+            "1e-7",
+        ])
         .output()
         .unwrap();
-    (out.status.code(), String::from_utf8_lossy(&out.stderr).to_string())
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).to_string(),
+    )
 }
 
 /// A dump cut off in the middle of a frame (the engine stopped or is still writing) is bad
@@ -132,17 +173,26 @@ fn a_truncated_dump_is_refused() {
     let end = at + t[at..].find('\n').unwrap() + 1;
     let (code, err) = verify_text(&t[..end]);
     assert_eq!(code, Some(2), "{err}");
-    assert!(err.contains("truncated") && err.contains("0 of 40 atom lines"), "{err}");
+    assert!(
+        err.contains("truncated") && err.contains("0 of 40 atom lines"),
+        "{err}"
+    );
 }
 
 /// A dump without the force column cannot give accelerations: exit 2 naming the column and
 /// the dump command that writes it.
 #[test]
 fn a_missing_column_is_refused() {
-    let t = dump_text().replace("ITEM: ATOMS id type mass radius x vx fx", "ITEM: ATOMS id type mass radius x vx fy");
+    let t = dump_text().replace(
+        "ITEM: ATOMS id type mass radius x vx fx",
+        "ITEM: ATOMS id type mass radius x vx fy",
+    );
     let (code, err) = verify_text(&t);
     assert_eq!(code, Some(2), "{err}");
-    assert!(err.contains("no `fx` column") && err.contains("dump ID all custom"), "{err}");
+    assert!(
+        err.contains("no `fx` column") && err.contains("dump ID all custom"),
+        "{err}"
+    );
 }
 
 /// Atoms not sorted by id (LAMMPS's default order follows processors and neighbour bins) would
@@ -151,13 +201,27 @@ fn a_missing_column_is_refused() {
 fn atoms_out_of_order_are_refused() {
     let t = dump_text();
     let mut lines: Vec<String> = t.lines().map(String::from).collect();
-    let first_atom = lines.iter().position(|l| l.starts_with("ITEM: ATOMS")).unwrap() + 1;
+    let first_atom = lines
+        .iter()
+        .position(|l| l.starts_with("ITEM: ATOMS"))
+        .unwrap()
+        + 1;
     // Swap beads 3 and 4 of the second frame.
-    let second = lines.iter().enumerate().filter(|(_, l)| l.starts_with("ITEM: ATOMS")).nth(1).unwrap().0 + 1;
+    let second = lines
+        .iter()
+        .enumerate()
+        .filter(|(_, l)| l.starts_with("ITEM: ATOMS"))
+        .nth(1)
+        .unwrap()
+        .0
+        + 1;
     lines.swap(second + 2, second + 3);
     let (code, err) = verify_text(&(lines.join("\n") + "\n"));
     assert_eq!(code, Some(2), "{err}");
-    assert!(err.contains("atom id 4 where id 3 belongs") && err.contains("sort id"), "{err}");
+    assert!(
+        err.contains("atom id 4 where id 3 belongs") && err.contains("sort id"),
+        "{err}"
+    );
     assert!(first_atom < second);
 }
 
@@ -166,10 +230,17 @@ fn atoms_out_of_order_are_refused() {
 #[test]
 fn unknown_or_non_si_units_are_refused() {
     let t = dump_text();
-    for (units, says) in [("lj", "verify reads SI only"), ("furlongs", "unknown units style")] {
-        let (code, err) = verify_text(&t.replacen("ITEM: UNITS\nsi", &format!("ITEM: UNITS\n{units}"), 1));
+    for (units, says) in [
+        ("lj", "verify reads SI only"),
+        ("furlongs", "unknown units style"),
+    ] {
+        let (code, err) =
+            verify_text(&t.replacen("ITEM: UNITS\nsi", &format!("ITEM: UNITS\n{units}"), 1));
         assert_eq!(code, Some(2), "{err}");
-        assert!(err.contains(&format!("units `{units}`")) && err.contains(says), "{err}");
+        assert!(
+            err.contains(&format!("units `{units}`")) && err.contains(says),
+            "{err}"
+        );
     }
     // The same from the input's `units` line.
     let dir = tempfile::tempdir().unwrap();
@@ -177,7 +248,13 @@ fn unknown_or_non_si_units_are_refused() {
     std::fs::write(&d, &t).unwrap();
     let i = dir.path().join("in.run");
     std::fs::write(&i, "units metal\ntimestep 1e-7\n").unwrap();
-    let out = bin().args(["verify", "lammps"]).arg(&d).arg("--input").arg(&i).output().unwrap();
+    let out = bin()
+        .args(["verify", "lammps"])
+        .arg(&d)
+        .arg("--input")
+        .arg(&i)
+        .output()
+        .unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("units `metal`"));
 }
@@ -189,7 +266,12 @@ fn a_missing_model_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path().join("dump");
     std::fs::write(&d, dump_text()).unwrap();
-    let out = bin().args(["verify", "lammps"]).arg(&d).args(["--dt", "1e-7"]).output().unwrap();
+    let out = bin()
+        .args(["verify", "lammps"])
+        .arg(&d)
+        .args(["--dt", "1e-7"])
+        .output()
+        .unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--youngs-modulus"));
 }
@@ -201,8 +283,18 @@ fn export_writes_the_model_and_refuses_walls() {
     let dir = tempfile::tempdir().unwrap();
     let cfg = dir.path().join("c.toml");
     std::fs::write(&cfg, CHAIN).unwrap();
-    let out = bin().args(["export", "lammps"]).arg(&cfg).arg("--out").arg(dir.path().join("run")).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = bin()
+        .args(["export", "lammps"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(dir.path().join("run"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let input = std::fs::read_to_string(dir.path().join("run/in.granchain")).unwrap();
     for needle in ["units           si", "pair_coeff      * * hertz/material 193000000000.0 0.0 0.3 tangential linear_nohistory 0.0 0.0", "fix             integrate all nve/sphere", "timestep        1e-7", "sort id format float %.17g units yes time yes"] {
         assert!(input.contains(needle), "{needle} not in\n{input}");
@@ -212,8 +304,18 @@ fn export_writes_the_model_and_refuses_walls() {
     let inp = verify::input::Input::parse(&input, "in").unwrap();
     assert_eq!(inp.dt, Some(1e-7));
     assert_eq!(inp.laws[0].material, Some((193e9, 0.3)));
-    std::fs::write(&cfg, format!("{CHAIN}\n").replace("[chain]\n", "[chain]\nleft_wall = true\n")).unwrap();
-    let out = bin().args(["export", "lammps"]).arg(&cfg).arg("--out").arg(dir.path().join("run2")).output().unwrap();
+    std::fs::write(
+        &cfg,
+        format!("{CHAIN}\n").replace("[chain]\n", "[chain]\nleft_wall = true\n"),
+    )
+    .unwrap();
+    let out = bin()
+        .args(["export", "lammps"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(dir.path().join("run2"))
+        .output()
+        .unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("chain.left_wall"));
 }
@@ -226,7 +328,10 @@ fn lmp() -> Option<PathBuf> {
         return Some(p);
     }
     if std::env::var("GRANCHAIN_REQUIRE_LAMMPS").as_deref() == Ok("1") {
-        panic!("GRANCHAIN_REQUIRE_LAMMPS=1 but {} cannot be run", p.display());
+        panic!(
+            "GRANCHAIN_REQUIRE_LAMMPS=1 but {} cannot be run",
+            p.display()
+        );
     }
     eprintln!("SKIPPED: LAMMPS (`lmp`) is not installed; set GRANCHAIN_LMP or install it (apt-get install lammps)");
     None
@@ -243,7 +348,12 @@ fn suite_cases_run_against_lammps() {
         let out = bin()
             .args(["verify", "suite", "lammps", "--lmp"])
             .arg(&lmp)
-            .args(["--case", case, "--cases", concat!(env!("CARGO_MANIFEST_DIR"), "/verify/cases")])
+            .args([
+                "--case",
+                case,
+                "--cases",
+                concat!(env!("CARGO_MANIFEST_DIR"), "/verify/cases"),
+            ])
             .arg("--work")
             .arg(dir.path().join("work"))
             .arg("--reports")
@@ -251,9 +361,16 @@ fn suite_cases_run_against_lammps() {
             .output()
             .unwrap();
         let text = String::from_utf8_lossy(&out.stdout);
-        assert!(out.status.success(), "{case}: {text}\n{}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{case}: {text}\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         let report = std::fs::read_to_string(dir.path().join("reports/report.md")).unwrap();
-        assert!(report.contains(case) && report.contains("as expected"), "{report}");
+        assert!(
+            report.contains(case) && report.contains("as expected"),
+            "{report}"
+        );
         if case.contains("diagonal") {
             assert!(text.contains("linear-spring"), "{text}");
         } else {

@@ -56,10 +56,12 @@ pub fn command(a: ExportArgs) -> Result<(), Failure> {
                 ..ExportOptions::default()
             };
             let path = a.config.display().to_string();
-            let (file, e) = crate::export::lammps::write(&config, &path, &opts, &a.out).map_err(|e| match e {
-                ExportError::Io { .. } | ExportError::Run(_) => Failure::run(e),
-                _ => Failure::input(format!("{path}: {e}")),
-            })?;
+            let (file, e) = crate::export::lammps::write(&config, &path, &opts, &a.out).map_err(
+                |e| match e {
+                    ExportError::Io { .. } | ExportError::Run(_) => Failure::run(e),
+                    _ => Failure::input(format!("{path}: {e}")),
+                },
+            )?;
             say(&format!(
                 "wrote {} ({} steps of dt = {:e} s, a dump frame every {} steps)\nrun it:  cd {} && lmp -in {}\nverify:  granchain verify lammps {}/{} --input {}\n",
                 file.display(),

@@ -121,19 +121,34 @@ fn cmd_lammps(a: VerifyLammpsArgs) -> Result<(), Failure> {
             .map(|p| p.to_path_buf())
             .unwrap_or_else(|| PathBuf::from("."))
     });
-    let files = crate::verify::write_report(&v, &dir, "Verification of an engine's run against granchain")
-        .map_err(Failure::run)?;
-    let rows: Vec<Vec<String>> = v.rows.iter().map(crate::verify::report::table_row).collect();
+    let files = crate::verify::write_report(
+        &v,
+        &dir,
+        "Verification of an engine's run against granchain",
+    )
+    .map_err(Failure::run)?;
+    let rows: Vec<Vec<String>> = v
+        .rows
+        .iter()
+        .map(crate::verify::report::table_row)
+        .collect();
     let mut text = String::new();
     for r in &rows {
-        text += &format!("{:<12} {:<78} {:>14} {:>14} {:>11} {:>11} {}\n", r[0], r[1], r[2], r[3], r[5], r[6], r[7]);
+        text += &format!(
+            "{:<12} {:<78} {:>14} {:>14} {:>11} {:>11} {}\n",
+            r[0], r[1], r[2], r[3], r[5], r[6], r[7]
+        );
     }
     for c in &v.causes {
         text += &format!("likely cause ({}): {}\n", c.name, c.text);
     }
     text += &format!(
         "wrote {}\n",
-        files.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
+        files
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
     );
     say(&text);
     if v.agrees() {
@@ -156,16 +171,23 @@ fn cmd_suite(a: SuiteArgs) -> Result<(), Failure> {
     };
     let r = suite::run_suite(&opts, &crate::progress::Silent).map_err(Failure::input)?;
     let md = suite::summary(&r, &a.package);
-    std::fs::create_dir_all(&a.reports).map_err(|e| Failure::run(format!("{}: {e}", a.reports.display())))?;
+    std::fs::create_dir_all(&a.reports)
+        .map_err(|e| Failure::run(format!("{}: {e}", a.reports.display())))?;
     crate::output::write_atomic(&a.reports.join("report.md"), md.as_bytes())
         .map_err(|e| Failure::run(format!("{}: {e}", a.reports.display())))?;
     for c in &r.cases {
-        for (from, to) in [("report.md", format!("{}.md", c.case.name)), ("verify.svg", format!("{}.svg", c.case.name))] {
+        for (from, to) in [
+            ("report.md", format!("{}.md", c.case.name)),
+            ("verify.svg", format!("{}.svg", c.case.name)),
+        ] {
             let src = c.dir.join(from);
             if src.exists() {
-                let mut bytes = std::fs::read(&src).map_err(|e| Failure::run(format!("{}: {e}", src.display())))?;
+                let mut bytes = std::fs::read(&src)
+                    .map_err(|e| Failure::run(format!("{}: {e}", src.display())))?;
                 if from == "report.md" {
-                    bytes = String::from_utf8_lossy(&bytes).replace("](verify.svg)", &format!("]({}.svg)", c.case.name)).into_bytes();
+                    bytes = String::from_utf8_lossy(&bytes)
+                        .replace("](verify.svg)", &format!("]({}.svg)", c.case.name))
+                        .into_bytes();
                 }
                 crate::output::write_atomic(&a.reports.join(&to), &bytes)
                     .map_err(|e| Failure::run(format!("{}: {e}", a.reports.display())))?;
@@ -175,11 +197,30 @@ fn cmd_suite(a: SuiteArgs) -> Result<(), Failure> {
     let mut text = format!("{}\n", r.engine_version);
     for c in &r.cases {
         let outcome = match &c.verification {
-            Ok(v) => if v.agrees() { "agrees".to_string() } else { format!("disagrees ({})", v.causes.iter().map(|x| x.name).collect::<Vec<_>>().join(", ")) },
+            Ok(v) => {
+                if v.agrees() {
+                    "agrees".to_string()
+                } else {
+                    format!(
+                        "disagrees ({})",
+                        v.causes
+                            .iter()
+                            .map(|x| x.name)
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )
+                }
+            }
             Err(e) => format!("no verdict: {e}"),
         };
-        text += &format!("{:<28} expected {:<9} engine {:<40} {}  (engine {:.2} s)\n", c.case.name, format!("{:?}", c.case.expect).to_lowercase(), outcome,
-            if c.as_expected() { "ok" } else { "UNEXPECTED" }, c.engine_seconds);
+        text += &format!(
+            "{:<28} expected {:<9} engine {:<40} {}  (engine {:.2} s)\n",
+            c.case.name,
+            format!("{:?}", c.case.expect).to_lowercase(),
+            outcome,
+            if c.as_expected() { "ok" } else { "UNEXPECTED" },
+            c.engine_seconds
+        );
     }
     text += &format!("wrote {}/report.md\n", a.reports.display());
     say(&text);

@@ -60,7 +60,10 @@ pub fn input(config: &Config, source: &str, opts: &ExportOptions) -> Result<Expo
         x[i] = x[i - 1] + chain.radius[i - 1] + chain.radius[i] - chain.rest_overlap[i - 1];
     }
     let r_max = chain.radius.iter().cloned().fold(0.0, f64::max);
-    let v_max = resolved.velocities.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let v_max = resolved
+        .velocities
+        .iter()
+        .fold(0.0f64, |m, v| m.max(v.abs()));
     // Room for the ends to move: far more than the beads travel in the run.
     let margin = 4.0 * r_max + 10.0 * v_max * t_end + 0.05 * x[n - 1];
 
@@ -86,7 +89,10 @@ pub fn input(config: &Config, source: &str, opts: &ExportOptions) -> Result<Expo
 
     let mut s = String::new();
     let w = &mut s;
-    let _ = writeln!(w, "# LAMMPS input written by `granchain export lammps` from {source}.");
+    let _ = writeln!(
+        w,
+        "# LAMMPS input written by `granchain export lammps` from {source}."
+    );
     let _ = writeln!(
         w,
         "# It computes granchain's model: {n} elastic spheres on the x axis, Hertz contacts \
@@ -98,12 +104,18 @@ pub fn input(config: &Config, source: &str, opts: &ExportOptions) -> Result<Expo
         super::INPUT_FILE
     );
     let _ = writeln!(w, "# Every setting below says why it is there; change the chain in the granchain config and\n# export again rather than editing the atom lines by hand.\n");
-    let _ = writeln!(w, "# SI units: verify reads metres, kilograms, seconds, newtons.");
+    let _ = writeln!(
+        w,
+        "# SI units: verify reads metres, kilograms, seconds, newtons."
+    );
     let _ = writeln!(w, "units           si");
     let _ = writeln!(w, "# Spheres carry their own diameter and density, so each mass is rho (4/3) pi R^3 as in granchain.");
     let _ = writeln!(w, "atom_style      sphere");
     let _ = writeln!(w, "dimension       3");
-    let _ = writeln!(w, "# Fixed, non-periodic box: the ends of the chain are free, as in granchain without walls.");
+    let _ = writeln!(
+        w,
+        "# Fixed, non-periodic box: the ends of the chain are free, as in granchain without walls."
+    );
     let _ = writeln!(w, "boundary        f f f");
     let _ = writeln!(w, "atom_modify     map array");
     let _ = writeln!(w, "# Granular pair styles need the neighbours' velocities.");
@@ -132,16 +144,33 @@ pub fn input(config: &Config, source: &str, opts: &ExportOptions) -> Result<Expo
         }
     );
     for i in 0..n {
-        let _ = writeln!(w, "create_atoms    {} single {} 0.0 0.0 units box", types[i], num(x[i]));
+        let _ = writeln!(
+            w,
+            "create_atoms    {} single {} 0.0 0.0 units box",
+            types[i],
+            num(x[i])
+        );
     }
-    let _ = writeln!(w, "\n# Diameter and density of every bead (density = mass / ((4/3) pi R^3)).");
+    let _ = writeln!(
+        w,
+        "\n# Diameter and density of every bead (density = mass / ((4/3) pi R^3))."
+    );
     let uniform_r = chain.radius.iter().all(|&r| r == chain.radius[0]);
     if uniform_r {
-        let _ = writeln!(w, "set             atom * diameter {}", num(2.0 * chain.radius[0]));
+        let _ = writeln!(
+            w,
+            "set             atom * diameter {}",
+            num(2.0 * chain.radius[0])
+        );
     }
     for i in 0..n {
         if !uniform_r {
-            let _ = writeln!(w, "set             atom {} diameter {}", i + 1, num(2.0 * chain.radius[i]));
+            let _ = writeln!(
+                w,
+                "set             atom {} diameter {}",
+                i + 1,
+                num(2.0 * chain.radius[i])
+            );
         }
         let r = chain.radius[i];
         let rho = chain.mass[i] / (4.0 / 3.0 * std::f64::consts::PI * r * r * r);
@@ -179,17 +208,26 @@ pub fn input(config: &Config, source: &str, opts: &ExportOptions) -> Result<Expo
                 .into(),
         });
     }
-    let _ = writeln!(w, "\n# The contact law. pair granular with hertz/material E 0 nu: normal force");
+    let _ = writeln!(
+        w,
+        "\n# The contact law. pair granular with hertz/material E 0 nu: normal force"
+    );
     let _ = writeln!(w, "# (4/3) E/(2(1-nu^2)) sqrt(R_eff) delta^(3/2) for identical materials = granchain's k_n delta^(3/2);");
     let _ = writeln!(w, "# normal damping 0 (granchain's chain is elastic); tangential stiffness and friction 0 (a 1-D");
-    let _ = writeln!(w, "# chain has no tangential motion, and a zero tangential model keeps it so).");
+    let _ = writeln!(
+        w,
+        "# chain has no tangential motion, and a zero tangential model keeps it so)."
+    );
     let _ = writeln!(w, "pair_style      granular");
     match opts.atom_types {
         AtomTypes::One => {
             let _ = writeln!(w, "pair_coeff      * * {}", law(0));
         }
         AtomTypes::ByMass => {
-            let _ = writeln!(w, "# Several atom types: every pair of types is given its law explicitly, so no");
+            let _ = writeln!(
+                w,
+                "# Several atom types: every pair of types is given its law explicitly, so no"
+            );
             let _ = writeln!(w, "# contact is left to the engine's mixing or defaults.");
             for i in 1..=n_types {
                 for j in i..=n_types {
@@ -198,35 +236,67 @@ pub fn input(config: &Config, source: &str, opts: &ExportOptions) -> Result<Expo
             }
         }
         AtomTypes::ByMassDiagonalOnly => {
-            let _ = writeln!(w, "# DELIBERATELY INCOMPLETE: only the diagonal pairs are given, the setup that some");
+            let _ = writeln!(
+                w,
+                "# DELIBERATELY INCOMPLETE: only the diagonal pairs are given, the setup that some"
+            );
             let _ = writeln!(w, "# LAMMPS versions silently run with unlike contacts that are not Hertz. Written to");
-            let _ = writeln!(w, "# check the engine; for real work give `pair_coeff * *` or every pair I J.");
+            let _ = writeln!(
+                w,
+                "# check the engine; for real work give `pair_coeff * *` or every pair I J."
+            );
             for i in 1..=n_types {
                 let _ = writeln!(w, "pair_coeff      {i} {i} {}", law(0));
             }
         }
     }
-    let _ = writeln!(w, "# The neighbour skin only decides when lists are rebuilt; contacts are exact either way.");
+    let _ = writeln!(
+        w,
+        "# The neighbour skin only decides when lists are rebuilt; contacts are exact either way."
+    );
     let _ = writeln!(w, "neighbor        {} bin", num(0.2 * r_max));
     let _ = writeln!(w, "neigh_modify    every 1 delay 0 check yes");
-    let _ = writeln!(w, "\n# fix nve/sphere is velocity Verlet (kick-drift-kick), granchain's velocity-verlet.");
+    let _ = writeln!(
+        w,
+        "\n# fix nve/sphere is velocity Verlet (kick-drift-kick), granchain's velocity-verlet."
+    );
     let _ = writeln!(w, "fix             integrate all nve/sphere");
     if c.precompression > 0.0 {
-        let _ = writeln!(w, "\n# Precompression: constant forces F0 on the end beads hold the static overlaps.");
+        let _ = writeln!(
+            w,
+            "\n# Precompression: constant forces F0 on the end beads hold the static overlaps."
+        );
         let _ = writeln!(w, "group           first id 1");
         let _ = writeln!(w, "group           last id {n}");
-        let _ = writeln!(w, "fix             push_first first addforce {} 0.0 0.0", num(c.precompression));
-        let _ = writeln!(w, "fix             push_last last addforce {} 0.0 0.0", num(-c.precompression));
+        let _ = writeln!(
+            w,
+            "fix             push_first first addforce {} 0.0 0.0",
+            num(c.precompression)
+        );
+        let _ = writeln!(
+            w,
+            "fix             push_last last addforce {} 0.0 0.0",
+            num(-c.precompression)
+        );
     }
     let _ = writeln!(w, "timestep        {}", num(dt));
-    let _ = writeln!(w, "\n# The output granchain verify reads: every atom's id, type, mass, radius, x, vx and fx,");
-    let _ = writeln!(w, "# sorted by id, at full precision, with the units and the time in every frame.");
+    let _ = writeln!(
+        w,
+        "\n# The output granchain verify reads: every atom's id, type, mass, radius, x, vx and fx,"
+    );
+    let _ = writeln!(
+        w,
+        "# sorted by id, at full precision, with the units and the time in every frame."
+    );
     let _ = writeln!(
         w,
         "dump            chain all custom {k_dump} {} id type mass radius x vx fx",
         opts.dump_file
     );
-    let _ = writeln!(w, "dump_modify     chain sort id format float %.17g units yes time yes");
+    let _ = writeln!(
+        w,
+        "dump_modify     chain sort id format float %.17g units yes time yes"
+    );
     let _ = writeln!(w, "thermo          {}", (steps / 10).max(1));
     let _ = writeln!(
         w,

@@ -8,7 +8,7 @@
 
 pub mod lammps;
 
-use crate::config::{Config, ChainKind};
+use crate::config::{ChainKind, Config};
 use crate::error::ConfigErrors;
 use std::path::PathBuf;
 
@@ -136,7 +136,8 @@ pub(crate) fn refuse_common(config: &Config, engine: &'static str) -> Result<(),
         ..
     } = &c.kind
     {
-        let varies = |l: &Option<Vec<f64>>| l.as_ref().is_some_and(|l| l.iter().any(|&x| x != l[0]));
+        let varies =
+            |l: &Option<Vec<f64>>| l.as_ref().is_some_and(|l| l.iter().any(|&x| x != l[0]));
         if varies(youngs_moduli) || varies(poisson_ratios) {
             return Err(unsupported(
                 if varies(youngs_moduli) {

@@ -162,12 +162,17 @@ pub enum DumpError {
 }
 
 /// Units styles LAMMPS knows.
-pub const KNOWN_UNITS: [&str; 8] = ["lj", "real", "metal", "si", "cgs", "electron", "micro", "nano"];
+pub const KNOWN_UNITS: [&str; 8] = [
+    "lj", "real", "metal", "si", "cgs", "electron", "micro", "nano",
+];
 
 fn short(s: &str) -> String {
     let s = s.trim();
     if s.len() > 80 {
-        format!("{}...", &s[..s.char_indices().nth(77).map_or(s.len(), |(i, _)| i)])
+        format!(
+            "{}...",
+            &s[..s.char_indices().nth(77).map_or(s.len(), |(i, _)| i)]
+        )
     } else {
         s.to_string()
     }
@@ -210,7 +215,8 @@ impl Dump {
             let item = item.trim();
             let next = |i: usize| lines.get(i + 1).map(|s| s.trim());
             if item == "UNITS" {
-                let u = next(i).ok_or_else(|| malformed(i, "`ITEM: UNITS` without a value".into()))?;
+                let u =
+                    next(i).ok_or_else(|| malformed(i, "`ITEM: UNITS` without a value".into()))?;
                 if u != "si" {
                     return Err(DumpError::Units {
                         path: path.into(),
@@ -222,15 +228,20 @@ impl Dump {
                 i += 2;
             } else if item == "TIME" {
                 let t = next(i).and_then(|s| s.parse::<f64>().ok());
-                time = Some(t.ok_or_else(|| malformed(i + 1, "`ITEM: TIME` needs a number".into()))?);
+                time =
+                    Some(t.ok_or_else(|| malformed(i + 1, "`ITEM: TIME` needs a number".into()))?);
                 i += 2;
             } else if item == "TIMESTEP" {
                 let s = next(i).and_then(|s| s.parse::<u64>().ok());
-                step = Some(s.ok_or_else(|| malformed(i + 1, "`ITEM: TIMESTEP` needs a step number".into()))?);
+                step = Some(s.ok_or_else(|| {
+                    malformed(i + 1, "`ITEM: TIMESTEP` needs a step number".into())
+                })?);
                 i += 2;
             } else if item == "NUMBER OF ATOMS" {
                 let s = next(i).and_then(|s| s.parse::<usize>().ok());
-                count = Some(s.ok_or_else(|| malformed(i + 1, "`ITEM: NUMBER OF ATOMS` needs a count".into()))?);
+                count = Some(s.ok_or_else(|| {
+                    malformed(i + 1, "`ITEM: NUMBER OF ATOMS` needs a count".into())
+                })?);
                 i += 2;
             } else if item.starts_with("BOX BOUNDS") {
                 i += 4;
@@ -249,11 +260,16 @@ impl Dump {
                     type_col = here.iter().position(|c| c == "type");
                     columns = here;
                 } else if here != columns {
-                    return Err(malformed(i, format!("the columns changed from `{}`", columns.join(" "))));
+                    return Err(malformed(
+                        i,
+                        format!("the columns changed from `{}`", columns.join(" ")),
+                    ));
                 }
                 let frame_no = frames.len() + 1;
-                let st = step.ok_or_else(|| malformed(i, "atoms before `ITEM: TIMESTEP`".into()))?;
-                let n = count.ok_or_else(|| malformed(i, "atoms before `ITEM: NUMBER OF ATOMS`".into()))?;
+                let st =
+                    step.ok_or_else(|| malformed(i, "atoms before `ITEM: TIMESTEP`".into()))?;
+                let n = count
+                    .ok_or_else(|| malformed(i, "atoms before `ITEM: NUMBER OF ATOMS`".into()))?;
                 if let Some(prev) = frames.last() {
                     if n != mass.len() {
                         return Err(DumpError::AtomCount {
@@ -282,7 +298,11 @@ impl Dump {
                 let first = frames.is_empty();
                 for a in 0..n {
                     let li = i + 1 + a;
-                    let Some(row) = lines.get(li).map(|s| s.trim()).filter(|s| !s.starts_with("ITEM:")) else {
+                    let Some(row) = lines
+                        .get(li)
+                        .map(|s| s.trim())
+                        .filter(|s| !s.starts_with("ITEM:"))
+                    else {
                         return Err(DumpError::Truncated {
                             path: path.into(),
                             frame: frame_no,
@@ -303,7 +323,10 @@ impl Dump {
                                 expected: n,
                             });
                         }
-                        return Err(malformed(li, format!("{} values for {} columns", fields.len(), columns.len())));
+                        return Err(malformed(
+                            li,
+                            format!("{} values for {} columns", fields.len(), columns.len()),
+                        ));
                     }
                     let id = fields[col[0]];
                     if id.parse::<usize>().ok() != Some(a + 1) {
@@ -317,16 +340,20 @@ impl Dump {
                     }
                     let val = |k: usize| -> Result<f64, DumpError> {
                         let s = fields[col[k]];
-                        s.parse::<f64>()
-                            .map_err(|_| malformed(li, format!("`{}` is not a number ({})", s, REQUIRED_COLUMNS[k])))
+                        s.parse::<f64>().map_err(|_| {
+                            malformed(
+                                li,
+                                format!("`{}` is not a number ({})", s, REQUIRED_COLUMNS[k]),
+                            )
+                        })
                     };
                     if first {
                         mass.push(val(1)?);
                         radius.push(val(2)?);
                         let t = match type_col {
-                            Some(c) => fields[c]
-                                .parse::<u32>()
-                                .map_err(|_| malformed(li, format!("`{}` is not an atom type", fields[c])))?,
+                            Some(c) => fields[c].parse::<u32>().map_err(|_| {
+                                malformed(li, format!("`{}` is not an atom type", fields[c]))
+                            })?,
                             None => 1,
                         };
                         types.push(t);

@@ -116,7 +116,9 @@ impl Input {
                     inp.units = Some(u.into());
                 }
                 "timestep" => {
-                    inp.dt = Some(number(w.get(1)).ok_or_else(|| bad("`timestep` needs a number (s); variables are not expanded"))?);
+                    inp.dt = Some(number(w.get(1)).ok_or_else(|| {
+                        bad("`timestep` needs a number (s); variables are not expanded")
+                    })?);
                 }
                 "create_box" => inp.atom_types = w.get(1).and_then(|s| s.parse().ok()),
                 "pair_style" => inp.pair_style = Some(w[1..].join(" ")),
@@ -128,7 +130,11 @@ impl Input {
                     match pair_law(&style, &w, l.trim()) {
                         Ok(law) => {
                             if law.damping != 0.0 {
-                                inp.damping.push(format!("normal damping {} in `{}`", law.damping, l.trim()));
+                                inp.damping.push(format!(
+                                    "normal damping {} in `{}`",
+                                    law.damping,
+                                    l.trim()
+                                ));
                             }
                             inp.laws.push(law);
                         }
@@ -137,10 +143,17 @@ impl Input {
                 }
                 "fix" => {
                     let style = w.get(3).copied().unwrap_or("");
-                    if style.starts_with("nve") || style.starts_with("nvt") || style.starts_with("npt") || style == "rigid" {
+                    if style.starts_with("nve")
+                        || style.starts_with("nvt")
+                        || style.starts_with("npt")
+                        || style == "rigid"
+                    {
                         inp.integrators.push(style.into());
                     }
-                    if matches!(style, "viscous" | "langevin" | "damping/cundall" | "viscous/sphere") {
+                    if matches!(
+                        style,
+                        "viscous" | "langevin" | "damping/cundall" | "viscous/sphere"
+                    ) {
                         inp.damping.push(format!("`fix {}`", w[1..].join(" ")));
                     }
                 }

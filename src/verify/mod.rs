@@ -323,7 +323,10 @@ fn expected(opts: &Options, dump: &Dump) -> Result<Expected, VerifyError> {
     if let Some(ye) = youngs {
         let nu = nu.unwrap_or(0.0);
         if !(nu > -1.0 && nu < 0.5) {
-            return Err(setup(format!("--poisson-ratio {nu}"), "must lie in (-1, 0.5)"));
+            return Err(setup(
+                format!("--poisson-ratio {nu}"),
+                "must lie in (-1, 0.5)",
+            ));
         }
         e.y = ye / (1.0 - nu * nu);
     }
@@ -353,7 +356,10 @@ fn expected(opts: &Options, dump: &Dump) -> Result<Expected, VerifyError> {
         ));
     }
     if !(e.exponent.is_finite() && e.exponent >= 1.0) {
-        return Err(setup(format!("--contact-exponent {}", e.exponent), "must be >= 1 (3/2 is Hertz)"));
+        return Err(setup(
+            format!("--contact-exponent {}", e.exponent),
+            "must be >= 1 (3/2 is Hertz)",
+        ));
     }
     Ok(e)
 }
@@ -385,7 +391,8 @@ impl Observer for FrameRecorder {
 /// granchain's velocity Verlet run of `chain` at `dt`, recorded at `steps` (counted from the
 /// first frame).
 fn rerun(chain: &Chain, v0: &[f64], dt: f64, steps: &[u64]) -> Result<Vec<State>, VerifyError> {
-    let entry = crate::integrators::find("velocity-verlet").map_err(|e| setup("method", e.to_string()))?;
+    let entry =
+        crate::integrators::find("velocity-verlet").map_err(|e| setup("method", e.to_string()))?;
     let mut method = (entry.make)(&Settings {
         dt,
         rtol: 1e-8,
@@ -412,7 +419,8 @@ fn rerun(chain: &Chain, v0: &[f64], dt: f64, steps: &[u64]) -> Result<Vec<State>
         end_time: Some(last as f64 * dt),
         peak_passed_bead: None,
     };
-    let mut out = crate::run::run_with_observers(chain, initial, method.as_mut(), stop, observers, None)?;
+    let mut out =
+        crate::run::run_with_observers(chain, initial, method.as_mut(), stop, observers, None)?;
     let rec = out
         .other_observers
         .iter_mut()
@@ -422,7 +430,11 @@ fn rerun(chain: &Chain, v0: &[f64], dt: f64, steps: &[u64]) -> Result<Vec<State>
     if frames.len() != steps.len() {
         return Err(setup(
             "rerun",
-            format!("granchain recorded {} of {} frames", frames.len(), steps.len()),
+            format!(
+                "granchain recorded {} of {} frames",
+                frames.len(),
+                steps.len()
+            ),
         ));
     }
     Ok(frames)
@@ -460,7 +472,8 @@ fn first_peaks(s: &Sampled, threshold: f64) -> Vec<Option<(f64, f64)>> {
             let (a0, a1) = (s.a[k][i], s.a[k + 1][i]);
             if a0 > 0.0 && a1 <= 0.0 {
                 let h = s.t[k + 1] - s.t[k];
-                let (th, vm) = crate::numerics::hermite::maximum(s.v[k][i], a0, s.v[k + 1][i], a1, h);
+                let (th, vm) =
+                    crate::numerics::hermite::maximum(s.v[k][i], a0, s.v[k + 1][i], a1, h);
                 if vm > threshold {
                     *slot = Some((s.t[k] + th * h, vm));
                     break;
@@ -492,10 +505,24 @@ fn fwhm(s: &Sampled, i: usize, peak: (f64, f64)) -> f64 {
         return f64::NAN;
     }
     let h = s.t[r + 1] - s.t[r];
-    let right = s.t[r] + h * hz(s.v[r][i] - half, s.a[r][i], s.v[r + 1][i] - half, s.a[r + 1][i], h);
+    let right = s.t[r]
+        + h * hz(
+            s.v[r][i] - half,
+            s.a[r][i],
+            s.v[r + 1][i] - half,
+            s.a[r + 1][i],
+            h,
+        );
     let h = s.t[l + 1] - s.t[l];
     // A rising crossing is a falling one of half - v.
-    let left = s.t[l] + h * hz(half - s.v[l][i], -s.a[l][i], half - s.v[l + 1][i], -s.a[l + 1][i], h);
+    let left = s.t[l]
+        + h * hz(
+            half - s.v[l][i],
+            -s.a[l][i],
+            half - s.v[l + 1][i],
+            -s.a[l + 1][i],
+            h,
+        );
     right - left
 }
 
@@ -576,7 +603,10 @@ pub fn verify_dump(dump: &Dump, path: &str, opts: &Options) -> Result<Verificati
     let exp = expected(opts, dump)?;
     let n = dump.atoms();
     if n < 2 {
-        return Err(setup(path, "the dump holds one atom; a chain needs at least two"));
+        return Err(setup(
+            path,
+            "the dump holds one atom; a chain needs at least two",
+        ));
     }
     if dump.frames.len() < 3 {
         return Err(setup(path, format!("the dump holds {} frame(s); verify needs at least 3 (dump more often or run longer)", dump.frames.len())));
@@ -584,12 +614,18 @@ pub fn verify_dump(dump: &Dump, path: &str, opts: &Options) -> Result<Verificati
     let f0 = &dump.frames[0];
     for (i, (&m, &r)) in dump.mass.iter().zip(&dump.radius).enumerate() {
         if !(m.is_finite() && m > 0.0 && r.is_finite() && r > 0.0) {
-            return Err(setup(format!("{path}: atom {}", i + 1), format!("mass {m} kg and radius {r} m must be finite and > 0")));
+            return Err(setup(
+                format!("{path}: atom {}", i + 1),
+                format!("mass {m} kg and radius {r} m must be finite and > 0"),
+            ));
         }
     }
     for i in 0..n {
         if !(f0.x[i].is_finite() && f0.v[i].is_finite() && f0.f[i].is_finite()) {
-            return Err(setup(format!("{path}: atom {} of the first frame", i + 1), "x, vx and fx must be finite"));
+            return Err(setup(
+                format!("{path}: atom {} of the first frame", i + 1),
+                "x, vx and fx must be finite",
+            ));
         }
     }
     // The chain from the first frame: masses, radii, and the static overlaps of a
@@ -624,14 +660,20 @@ pub fn verify_dump(dump: &Dump, path: &str, opts: &Options) -> Result<Verificati
                 format!("start {:.3e} m apart: granchain's chains start in contact (touching or precompressed)", -d),
             ));
         }
-        static_force.push(if d > slack { bare.law.force(bare.stiffness[j], d) } else { 0.0 });
+        static_force.push(if d > slack {
+            bare.law.force(bare.stiffness[j], d)
+        } else {
+            0.0
+        });
     }
     let f_pre = static_force.iter().sum::<f64>() / static_force.len() as f64;
     let mut rows = Vec::new();
     let mut notes = Vec::new();
     let mut causes = Vec::new();
     if f_pre > 0.0 {
-        let spread = static_force.iter().fold(0.0f64, |m, f| m.max((f / f_pre - 1.0).abs()));
+        let spread = static_force
+            .iter()
+            .fold(0.0f64, |m, f| m.max((f / f_pre - 1.0).abs()));
         // A static overlap d0 from centres of size X carries eps X / d0; the force n times that.
         let x_max = f0.x.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         let d0 = (f_pre / bare.stiffness[0]).powf(1.0 / exp.exponent);
@@ -651,7 +693,10 @@ pub fn verify_dump(dump: &Dump, path: &str, opts: &Options) -> Result<Verificati
     let v0 = f0.v.clone();
     let v_scale = v0.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     if v_scale == 0.0 {
-        return Err(setup(format!("{path}: first frame"), "every atom is at rest: nothing to verify"));
+        return Err(setup(
+            format!("{path}: first frame"),
+            "every atom is at rest: nothing to verify",
+        ));
     }
     let first_step = f0.step;
     let steps: Vec<u64> = dump.frames.iter().map(|f| f.step - first_step).collect();
@@ -662,9 +707,17 @@ pub fn verify_dump(dump: &Dump, path: &str, opts: &Options) -> Result<Verificati
     // The engine's frames in granchain's variables.
     let engine = Sampled {
         t: times.clone(),
-        u: dump.frames.iter().map(|f| f.x.iter().zip(&f0.x).map(|(x, x0)| x - x0).collect()).collect(),
+        u: dump
+            .frames
+            .iter()
+            .map(|f| f.x.iter().zip(&f0.x).map(|(x, x0)| x - x0).collect())
+            .collect(),
         v: dump.frames.iter().map(|f| f.v.clone()).collect(),
-        a: dump.frames.iter().map(|f| f.f.iter().zip(&dump.mass).map(|(f, m)| f / m).collect()).collect(),
+        a: dump
+            .frames
+            .iter()
+            .map(|f| f.f.iter().zip(&dump.mass).map(|(f, m)| f / m).collect())
+            .collect(),
     };
 
     let wall = std::time::Instant::now();
@@ -676,14 +729,21 @@ pub fn verify_dump(dump: &Dump, path: &str, opts: &Options) -> Result<Verificati
     // Scales of the tolerances.
     let n_exp = exp.exponent;
     let mut delta_ref: f64 = 0.0;
-    let fastest = (0..n).max_by(|&a, &b| v0[a].abs().total_cmp(&v0[b].abs())).unwrap();
+    let fastest = (0..n)
+        .max_by(|&a, &b| v0[a].abs().total_cmp(&v0[b].abs()))
+        .unwrap();
     for j in [fastest.saturating_sub(1), fastest.min(n - 2)] {
         let (m1, m2) = (chain.mass[j], chain.mass[j + 1]);
         let mu = m1 * m2 / (m1 + m2);
-        let d = ((n_exp + 1.0) * mu * v_scale * v_scale / (2.0 * chain.stiffness[j])).powf(1.0 / (n_exp + 1.0));
+        let d = ((n_exp + 1.0) * mu * v_scale * v_scale / (2.0 * chain.stiffness[j]))
+            .powf(1.0 / (n_exp + 1.0));
         delta_ref = delta_ref.max(d + chain.rest_overlap[j]);
     }
-    let x_max = dump.frames.iter().flat_map(|f| f.x.iter()).fold(0.0f64, |m, x| m.max(x.abs()));
+    let x_max = dump
+        .frames
+        .iter()
+        .flat_map(|f| f.x.iter())
+        .fold(0.0f64, |m, x| m.max(x.abs()));
     let eps_force = n_exp * f64::EPSILON * x_max.max(dump.radius[0]) / delta_ref;
     let rounding = 10.0 * eps_force * (n_steps.max(1) as f64).sqrt();
     let rounding_why = format!(
@@ -691,12 +751,25 @@ pub fn verify_dump(dump: &Dump, path: &str, opts: &Options) -> Result<Verificati
     );
 
     // Setup against the config, and the engine's dt.
-    if let Some(tdt) = dump.frames.iter().rev().find_map(|f| f.time.map(|t| (t, f.step))) {
+    if let Some(tdt) = dump
+        .frames
+        .iter()
+        .rev()
+        .find_map(|f| f.time.map(|t| (t, f.step)))
+    {
         if tdt.1 > 0 {
             let engine_dt = tdt.0 / tdt.1 as f64;
             let d = engine_dt / dt - 1.0;
-            rows.push(Row::new("setup", "time step from the dump's TIME/TIMESTEP, s", engine_dt, dt, "config", d, 1e-9,
-                "relative; the dumped time carries 16 digits"));
+            rows.push(Row::new(
+                "setup",
+                "time step from the dump's TIME/TIMESTEP, s",
+                engine_dt,
+                dt,
+                "config",
+                d,
+                1e-9,
+                "relative; the dumped time carries 16 digits",
+            ));
             if d.abs() > 1e-9 {
                 causes.push(Cause { name: "dt", text: format!("the engine ran at dt = {engine_dt:.6e} s, not {dt:.6e} s: set `timestep {dt:e}` or verify with --dt {engine_dt:e}") });
             }
@@ -706,15 +779,52 @@ pub fn verify_dump(dump: &Dump, path: &str, opts: &Options) -> Result<Verificati
         match config.resolve() {
             Ok(r) if r.chain.len() == n => {
                 let rel = |a: &[f64], b: &[f64], scale: f64| {
-                    a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max(((x - y) / if scale > 0.0 { scale } else { y.abs().max(1e-300) }).abs()))
+                    a.iter().zip(b).fold(0.0f64, |m, (x, y)| {
+                        m.max(
+                            ((x - y)
+                                / if scale > 0.0 {
+                                    scale
+                                } else {
+                                    y.abs().max(1e-300)
+                                })
+                            .abs(),
+                        )
+                    })
                 };
                 let dm = rel(&dump.mass, &r.chain.mass, 0.0);
                 let dr = rel(&dump.radius, &r.chain.radius, 0.0);
                 let dv = rel(&v0, &r.velocities, v_scale);
                 let why = "relative; the input gives 17 digits and the engine forms mass = rho (4/3) pi R^3: a few ulp";
-                rows.push(Row::new("setup", "masses vs the config: largest relative difference", dm, 0.0, "config", dm, 1e-12, why));
-                rows.push(Row::new("setup", "radii vs the config: largest relative difference", dr, 0.0, "config", dr, 1e-12, why));
-                rows.push(Row::new("setup", "initial velocities vs the config (of the largest speed)", dv, 0.0, "config", dv, 1e-12, why));
+                rows.push(Row::new(
+                    "setup",
+                    "masses vs the config: largest relative difference",
+                    dm,
+                    0.0,
+                    "config",
+                    dm,
+                    1e-12,
+                    why,
+                ));
+                rows.push(Row::new(
+                    "setup",
+                    "radii vs the config: largest relative difference",
+                    dr,
+                    0.0,
+                    "config",
+                    dr,
+                    1e-12,
+                    why,
+                ));
+                rows.push(Row::new(
+                    "setup",
+                    "initial velocities vs the config (of the largest speed)",
+                    dv,
+                    0.0,
+                    "config",
+                    dv,
+                    1e-12,
+                    why,
+                ));
                 if dr > 1e-12 {
                     causes.push(Cause { name: "setup", text: format!("the engine's radii differ from {cpath}'s by up to {:.3e} relative: a wrong diameter changes R_eff and the mass", dr) });
                 }
@@ -722,14 +832,29 @@ pub fn verify_dump(dump: &Dump, path: &str, opts: &Options) -> Result<Verificati
                     causes.push(Cause { name: "setup", text: format!("the engine's masses differ from {cpath}'s by up to {:.3e} relative (density or diameter)", dm) });
                 }
                 if dv > 1e-12 {
-                    causes.push(Cause { name: "setup", text: "the engine's initial velocities differ from the config's".into() });
+                    causes.push(Cause {
+                        name: "setup",
+                        text: "the engine's initial velocities differ from the config's".into(),
+                    });
                 }
-                if (f_pre - config.chain.precompression).abs() > 1e-6 * config.chain.precompression.max(1e-300) && (f_pre > 0.0 || config.chain.precompression > 0.0) {
+                if (f_pre - config.chain.precompression).abs()
+                    > 1e-6 * config.chain.precompression.max(1e-300)
+                    && (f_pre > 0.0 || config.chain.precompression > 0.0)
+                {
                     causes.push(Cause { name: "precompression", text: format!("the first frame's static overlaps hold F0 = {f_pre:.6e} N, the config asks for {:.6e} N", config.chain.precompression) });
                 }
             }
             Ok(r) => {
-                rows.push(Row::new("setup", "beads vs the config", n as f64, r.chain.len() as f64, "config", n as f64 - r.chain.len() as f64, 0.0, "the same chain"));
+                rows.push(Row::new(
+                    "setup",
+                    "beads vs the config",
+                    n as f64,
+                    r.chain.len() as f64,
+                    "config",
+                    n as f64 - r.chain.len() as f64,
+                    0.0,
+                    "the same chain",
+                ));
             }
             Err(e) => return Err(setup(cpath.clone(), e.to_string())),
         }
@@ -783,25 +908,82 @@ pub fn verify_dump(dump: &Dump, path: &str, opts: &Options) -> Result<Verificati
             _ => missing.push(i + 1),
         }
     }
-    let peak_why = |vv: f64| format!("{rounding_why} + velocity Verlet's error at this dt {vv:.2e} (Richardson)");
-    rows.push(Row::new("peaks", format!("first-peak times: largest relative difference ({compared} beads)"), dt_max, 0.0, "granchain", dt_max, rounding + vv_t, peak_why(vv_t)));
-    rows.push(Row::new("peaks", "first-peak velocities: largest relative difference", dvp_max, 0.0, "granchain", dvp_max, rounding + vv_p, peak_why(vv_p)));
-    rows.push(Row::new("peaks", "beads with a first peak in one code only", missing.len() as f64, 0.0, "granchain", missing.len() as f64, 0.0,
-        if missing.is_empty() { "every bead the pulse reached in one code it reached in the other".to_string() } else { format!("beads {}", list(&missing)) }));
+    let peak_why = |vv: f64| {
+        format!("{rounding_why} + velocity Verlet's error at this dt {vv:.2e} (Richardson)")
+    };
+    rows.push(Row::new(
+        "peaks",
+        format!("first-peak times: largest relative difference ({compared} beads)"),
+        dt_max,
+        0.0,
+        "granchain",
+        dt_max,
+        rounding + vv_t,
+        peak_why(vv_t),
+    ));
+    rows.push(Row::new(
+        "peaks",
+        "first-peak velocities: largest relative difference",
+        dvp_max,
+        0.0,
+        "granchain",
+        dvp_max,
+        rounding + vv_p,
+        peak_why(vv_p),
+    ));
+    rows.push(Row::new(
+        "peaks",
+        "beads with a first peak in one code only",
+        missing.len() as f64,
+        0.0,
+        "granchain",
+        missing.len() as f64,
+        0.0,
+        if missing.is_empty() {
+            "every bead the pulse reached in one code it reached in the other".to_string()
+        } else {
+            format!("beads {}", list(&missing))
+        },
+    ));
     let probe = opts.probe_bead.unwrap_or(((4 * n) / 5).max(1)).clamp(1, n);
     if let (Some(e), Some(r)) = (pe[probe - 1], pg[probe - 1]) {
-        let dtp = if r.0 > 0.0 { (e.0 - r.0) / r.0 } else { e.0 - r.0 };
-        rows.push(Row::new("peaks", format!("bead {probe}: first-peak time, s (relative difference)"), e.0, r.0, "granchain", dtp, rounding + vv_t, peak_why(vv_t)));
-        rows.push(Row::new("peaks", format!("bead {probe}: first-peak velocity, m/s (relative difference)"), e.1, r.1, "granchain", (e.1 - r.1) / r.1, rounding + vv_p, peak_why(vv_p)));
+        let dtp = if r.0 > 0.0 {
+            (e.0 - r.0) / r.0
+        } else {
+            e.0 - r.0
+        };
+        rows.push(Row::new(
+            "peaks",
+            format!("bead {probe}: first-peak time, s (relative difference)"),
+            e.0,
+            r.0,
+            "granchain",
+            dtp,
+            rounding + vv_t,
+            peak_why(vv_t),
+        ));
+        rows.push(Row::new(
+            "peaks",
+            format!("bead {probe}: first-peak velocity, m/s (relative difference)"),
+            e.1,
+            r.1,
+            "granchain",
+            (e.1 - r.1) / r.1,
+            rounding + vv_p,
+            peak_why(vv_p),
+        ));
     }
 
     // Theory.
-    theory_checks(&chain, &engine, &g, &pe, &pg, rounding, &mut rows, &mut notes);
+    theory_checks(
+        &chain, &engine, &g, &pe, &pg, rounding, &mut rows, &mut notes,
+    );
 
     // Energy from the dumped overlaps.
     let (ee, ee_last) = energy_drift(&chain, &engine);
     let (eg, _) = energy_drift(&chain, &g);
-    let e_round = 10.0 * (n_exp + 1.0) * f64::EPSILON * x_max / delta_ref * (times.len() as f64).sqrt();
+    let e_round =
+        10.0 * (n_exp + 1.0) * f64::EPSILON * x_max / delta_ref * (times.len() as f64).sqrt();
     rows.push(Row::new("energy", "largest |E/E0 - 1| over the frames (E from the dumped overlaps and velocities)", ee, eg, "granchain", ee - eg, eg + e_round,
         format!("an engine may drift up to twice granchain's velocity Verlet at this dt, plus the potential's rounding {e_round:.1e}")));
 
@@ -810,32 +992,77 @@ pub fn verify_dump(dump: &Dump, path: &str, opts: &Options) -> Result<Verificati
     let per_g = contact_samples(&chain, &g, 0.05);
     let mut classes: Vec<((u32, u32), Vec<usize>)> = Vec::new();
     for j in 0..n - 1 {
-        let (a, b) = (dump.types[j].min(dump.types[j + 1]), dump.types[j].max(dump.types[j + 1]));
+        let (a, b) = (
+            dump.types[j].min(dump.types[j + 1]),
+            dump.types[j].max(dump.types[j + 1]),
+        );
         match classes.iter_mut().find(|c| c.0 == (a, b)) {
             Some(c) => c.1.push(j),
             None => classes.push(((a, b), vec![j])),
         }
     }
-    let mixed_missing: Vec<String> = exp.input.as_ref().map(|inp| {
-        let given: Vec<(String, String)> = inp.laws.iter().map(|l| l.types.clone()).collect();
-        classes.iter().filter(|((a, b), _)| a != b && !given.iter().any(|(x, y)| covers(x, *a) && covers(y, *b) || covers(x, *b) && covers(y, *a))).map(|((a, b), _)| format!("{a}-{b}")).collect()
-    }).unwrap_or_default();
+    let mixed_missing: Vec<String> = exp
+        .input
+        .as_ref()
+        .map(|inp| {
+            let given: Vec<(String, String)> = inp.laws.iter().map(|l| l.types.clone()).collect();
+            classes
+                .iter()
+                .filter(|((a, b), _)| {
+                    a != b
+                        && !given.iter().any(|(x, y)| {
+                            covers(x, *a) && covers(y, *b) || covers(x, *b) && covers(y, *a)
+                        })
+                })
+                .map(|((a, b), _)| format!("{a}-{b}"))
+                .collect()
+        })
+        .unwrap_or_default();
     let several_types = dump.types.iter().any(|&t| t != dump.types[0]);
     let mut law_causes = Vec::new();
     for ((a, b), contacts) in &classes {
-        let (Some((ne, re)), Some((ng, rg))) = (fit_law(&chain, &per_e, contacts), fit_law(&chain, &per_g, contacts)) else {
+        let (Some((ne, re)), Some((ng, rg))) = (
+            fit_law(&chain, &per_e, contacts),
+            fit_law(&chain, &per_g, contacts),
+        ) else {
             continue;
         };
-        let name = if several_types { format!(" (contacts of types {a}-{b})") } else { String::new() };
+        let name = if several_types {
+            format!(" (contacts of types {a}-{b})")
+        } else {
+            String::new()
+        };
         let tol_n = 2.0 * (ng - n_exp).abs() + 1e-6;
-        rows.push(Row::new("contact law", format!("exponent n of F = k delta^n, fitted to the dumped forces{name}"), ne, n_exp, "theory", ne - n_exp, tol_n,
-            format!("twice the same fit's error on granchain's frames ({:.1e}) + 1e-6", (ng - n_exp).abs())));
+        rows.push(Row::new(
+            "contact law",
+            format!("exponent n of F = k delta^n, fitted to the dumped forces{name}"),
+            ne,
+            n_exp,
+            "theory",
+            ne - n_exp,
+            tol_n,
+            format!(
+                "twice the same fit's error on granchain's frames ({:.1e}) + 1e-6",
+                (ng - n_exp).abs()
+            ),
+        ));
         // The fitted force at delta_ref against the expected one.
         let ratio_e = re * delta_ref.powf(ne - n_exp);
         let ratio_g = rg * delta_ref.powf(ng - n_exp);
         let tol_k = 2.0 * (ratio_g - 1.0).abs() + 1e-6;
-        rows.push(Row::new("contact law", format!("force at delta_ref over k delta_ref^n{name}"), ratio_e, 1.0, "theory", ratio_e - 1.0, tol_k,
-            format!("twice the same fit's error on granchain's frames ({:.1e}) + 1e-6", (ratio_g - 1.0).abs())));
+        rows.push(Row::new(
+            "contact law",
+            format!("force at delta_ref over k delta_ref^n{name}"),
+            ratio_e,
+            1.0,
+            "theory",
+            ratio_e - 1.0,
+            tol_k,
+            format!(
+                "twice the same fit's error on granchain's frames ({:.1e}) + 1e-6",
+                (ratio_g - 1.0).abs()
+            ),
+        ));
         if (ne - 1.0).abs() < 0.05 && (n_exp - 1.0).abs() > 0.05 {
             let k_lin = re * chain.stiffness[contacts[0]];
             let hint = if mixed_missing.contains(&format!("{a}-{b}")) {
@@ -860,7 +1087,13 @@ pub fn verify_dump(dump: &Dump, path: &str, opts: &Options) -> Result<Verificati
         causes.extend(law_causes);
         if let Some(inp) = &exp.input {
             if !inp.damping.is_empty() {
-                causes.push(Cause { name: "damping", text: format!("damping left on in the input: {}; granchain's chain is elastic", inp.damping.join("; ")) });
+                causes.push(Cause {
+                    name: "damping",
+                    text: format!(
+                        "damping left on in the input: {}; granchain's chain is elastic",
+                        inp.damping.join("; ")
+                    ),
+                });
             }
         }
         if ee_last < -(2.0 * eg + e_round) && !causes.iter().any(|c| c.name == "damping") {
@@ -920,9 +1153,21 @@ fn covers(field: &str, t: u32) -> bool {
 
 fn list(v: &[usize]) -> String {
     if v.len() > 8 {
-        format!("{} ... {} ({} beads)", v[..4].iter().map(|b| b.to_string()).collect::<Vec<_>>().join(", "), v[v.len() - 1], v.len())
+        format!(
+            "{} ... {} ({} beads)",
+            v[..4]
+                .iter()
+                .map(|b| b.to_string())
+                .collect::<Vec<_>>()
+                .join(", "),
+            v[v.len() - 1],
+            v.len()
+        )
     } else {
-        v.iter().map(|b| b.to_string()).collect::<Vec<_>>().join(", ")
+        v.iter()
+            .map(|b| b.to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
     }
 }
 
@@ -943,8 +1188,15 @@ fn theory_checks(
     let v0 = &e.v[0];
     let n_exp = chain.law.exponent();
     let struck = v0[0] != 0.0 && v0[1..].iter().all(|&v| v == 0.0);
-    let uniform = chain.mass.iter().all(|&m| m == chain.mass[0]) && chain.radius.iter().all(|&r| r == chain.radius[0]);
-    let row_vs_theory = |rows: &mut Vec<Row>, q: &str, eng: f64, gran: f64, th: f64, extra: f64, extra_why: &str| {
+    let uniform = chain.mass.iter().all(|&m| m == chain.mass[0])
+        && chain.radius.iter().all(|&r| r == chain.radius[0]);
+    let row_vs_theory = |rows: &mut Vec<Row>,
+                         q: &str,
+                         eng: f64,
+                         gran: f64,
+                         th: f64,
+                         extra: f64,
+                         extra_why: &str| {
         let dg = (gran / th - 1.0).abs();
         let tol = 2.0 * dg.max(rounding) + extra;
         rows.push(Row::new("theory", q, eng, th, "theory", eng / th - 1.0, tol,
@@ -959,11 +1211,25 @@ fn theory_checks(
         let last = e.t.len() - 1;
         let separated = |s: &Sampled| chain.overlap(&s.u[last], 0) < 0.0;
         if separated(e) && separated(g) {
-            row_vs_theory(rows, &format!("two-body: v2'/v1 after the collision (s = m2/m1 = {s:.4})"), e.v[last][1] / v, g.v[last][1] / v,
-                crate::theory::two_body::velocity_ratio(s), 0.0, "");
+            row_vs_theory(
+                rows,
+                &format!("two-body: v2'/v1 after the collision (s = m2/m1 = {s:.4})"),
+                e.v[last][1] / v,
+                g.v[last][1] / v,
+                crate::theory::two_body::velocity_ratio(s),
+                0.0,
+                "",
+            );
             if s != 1.0 {
-                row_vs_theory(rows, "two-body: v1'/v1 after the collision", e.v[last][0] / v, g.v[last][0] / v,
-                    crate::theory::two_body::rebound_ratio(s), 0.0, "");
+                row_vs_theory(
+                    rows,
+                    "two-body: v1'/v1 after the collision",
+                    e.v[last][0] / v,
+                    g.v[last][0] / v,
+                    crate::theory::two_body::rebound_ratio(s),
+                    0.0,
+                    "",
+                );
             }
         } else {
             notes.push("two-body: the beads had not separated by the last frame; run longer for the velocity ratio and contact time".into());
@@ -972,21 +1238,32 @@ fn theory_checks(
         let contact_end = |s: &Sampled| -> Option<f64> {
             let d = |k: usize| chain.overlap(&s.u[k], 0);
             let dd = |k: usize| s.v[k][0] - s.v[k][1];
-            (1..s.t.len()).find(|&k| d(k - 1) > 0.0 && d(k) <= 0.0).map(|k| {
-                let h = s.t[k] - s.t[k - 1];
-                s.t[k - 1] + h * crate::numerics::hermite::falling_zero(d(k - 1), dd(k - 1), d(k), dd(k), h)
-            })
+            (1..s.t.len())
+                .find(|&k| d(k - 1) > 0.0 && d(k) <= 0.0)
+                .map(|k| {
+                    let h = s.t[k] - s.t[k - 1];
+                    s.t[k - 1]
+                        + h * crate::numerics::hermite::falling_zero(
+                            d(k - 1),
+                            dd(k - 1),
+                            d(k),
+                            dd(k),
+                            h,
+                        )
+                })
         };
         let max_overlap = |s: &Sampled| -> Option<f64> {
             let d = |k: usize| chain.overlap(&s.u[k], 0);
             let dd = |k: usize| s.v[k][0] - s.v[k][1];
             let ddd = |k: usize| s.a[k][0] - s.a[k][1];
-            (1..s.t.len()).find(|&k| dd(k - 1) > 0.0 && dd(k) <= 0.0).map(|k| {
-                let h = s.t[k] - s.t[k - 1];
-                // The overlap's Hermite cubic uses the relative velocity as its derivative.
-                let _ = ddd;
-                crate::numerics::hermite::maximum(d(k - 1), dd(k - 1), d(k), dd(k), h).1
-            })
+            (1..s.t.len())
+                .find(|&k| dd(k - 1) > 0.0 && dd(k) <= 0.0)
+                .map(|k| {
+                    let h = s.t[k] - s.t[k - 1];
+                    // The overlap's Hermite cubic uses the relative velocity as its derivative.
+                    let _ = ddd;
+                    crate::numerics::hermite::maximum(d(k - 1), dd(k - 1), d(k), dd(k), h).1
+                })
         };
         let d_max = ((n_exp + 1.0) * mu * v * v / (2.0 * k)).powf(1.0 / (n_exp + 1.0));
         if let (Some(de), Some(dg)) = (max_overlap(e), max_overlap(g)) {
@@ -1007,7 +1284,9 @@ fn theory_checks(
     }
     if uniform && struck && chain.precompression == 0.0 && n >= 30 {
         let (j1, j2) = ((2 * n) / 5, (4 * n) / 5);
-        if let (Some(e1), Some(e2), Some(g1), Some(g2)) = (pe[j1 - 1], pe[j2 - 1], pg[j1 - 1], pg[j2 - 1]) {
+        if let (Some(e1), Some(e2), Some(g1), Some(g2)) =
+            (pe[j1 - 1], pe[j2 - 1], pg[j1 - 1], pg[j2 - 1])
+        {
             let (m, k, a) = (chain.mass[0], chain.stiffness[0], 2.0 * chain.radius[0]);
             let mean_v = |p: &[Option<(f64, f64)>]| {
                 let vs: Vec<f64> = p[j1 - 1..j2].iter().flatten().map(|x| x.1).collect();
@@ -1043,7 +1322,11 @@ fn theory_checks(
 }
 
 /// Write the report of `v` into `dir`: `report.md` and the figure `verify.svg`/`.png`.
-pub fn write_report(v: &Verification, dir: &Path, title: &str) -> Result<Vec<PathBuf>, VerifyError> {
+pub fn write_report(
+    v: &Verification,
+    dir: &Path,
+    title: &str,
+) -> Result<Vec<PathBuf>, VerifyError> {
     report::write(v, dir, title).map_err(|message| VerifyError::Io {
         path: dir.display().to_string(),
         message,
@@ -1055,7 +1338,9 @@ pub fn write_report(v: &Verification, dir: &Path, title: &str) -> Result<Vec<Pat
 /// velocities and forces `m a`. An engine that computes granchain's model writes the same
 /// dump up to rounding; tests and examples use it as a stand-in engine.
 pub fn granchain_dump(config: &Config, every: u64) -> Result<Dump, VerifyError> {
-    let r = config.resolve().map_err(|e| setup("config", e.to_string()))?;
+    let r = config
+        .resolve()
+        .map_err(|e| setup("config", e.to_string()))?;
     if every == 0 {
         return Err(setup("every", "a dump interval of at least 1 step"));
     }
@@ -1086,7 +1371,9 @@ pub fn granchain_dump(config: &Config, every: u64) -> Result<Dump, VerifyError> 
         .collect();
     Ok(Dump {
         units: Some("si".into()),
-        columns: ["id", "type", "mass", "radius", "x", "vx", "fx"].map(String::from).to_vec(),
+        columns: ["id", "type", "mass", "radius", "x", "vx", "fx"]
+            .map(String::from)
+            .to_vec(),
         types: vec![1; n],
         mass: c.mass.clone(),
         radius: c.radius.clone(),

@@ -21,7 +21,16 @@ pub fn cell(x: f64) -> String {
 }
 
 /// The table's header.
-pub const HEADER: [&str; 8] = ["check", "quantity", "engine", "reference", "", "difference", "tolerance", "verdict"];
+pub const HEADER: [&str; 8] = [
+    "check",
+    "quantity",
+    "engine",
+    "reference",
+    "",
+    "difference",
+    "tolerance",
+    "verdict",
+];
 
 /// One table row.
 pub fn table_row(r: &Row) -> Vec<String> {
@@ -60,7 +69,10 @@ pub fn markdown(v: &Verification, title: &str, figure: Option<&str>) -> String {
         v.exponent,
         v.plane_strain_modulus,
         if v.precompression > 0.0 {
-            format!(", precompression F0 = {:.6e} N (from the first frame's overlaps)", v.precompression)
+            format!(
+                ", precompression F0 = {:.6e} N (from the first frame's overlaps)",
+                v.precompression
+            )
         } else {
             String::new()
         },
@@ -70,7 +82,11 @@ pub fn markdown(v: &Verification, title: &str, figure: Option<&str>) -> String {
     md.table(&HEADER, &rows);
     if !v.causes.is_empty() {
         md.heading(2, "Likely cause");
-        let items: Vec<String> = v.causes.iter().map(|c| format!("**{}**: {}", c.name, c.text)).collect();
+        let items: Vec<String> = v
+            .causes
+            .iter()
+            .map(|c| format!("**{}**: {}", c.name, c.text))
+            .collect();
         md.bullets(&items);
     }
     if !v.notes.is_empty() {
@@ -78,7 +94,11 @@ pub fn markdown(v: &Verification, title: &str, figure: Option<&str>) -> String {
         md.bullets(&v.notes);
     }
     md.heading(2, "Where the tolerances come from");
-    let items: Vec<String> = v.rows.iter().map(|r| format!("{} / {}: {}", r.check, r.quantity, r.why)).collect();
+    let items: Vec<String> = v
+        .rows
+        .iter()
+        .map(|r| format!("{} / {}: {}", r.check, r.quantity, r.why))
+        .collect();
     md.bullets(&items);
     if let Some(stem) = figure {
         md.para(&format!(
@@ -103,15 +123,44 @@ pub fn figure(v: &Verification, stem: &str) -> Figure {
         x: Axis::new("t (ms)", None),
         y: Axis::new("v (m/s)", None),
         series: vec![
-            Series::new("engine", PALETTE[2], line(3, false), p.time.iter().zip(&p.engine).step_by(every).map(|(&t, &x)| (ms(t), x)).collect()),
-            Series::new("granchain", PALETTE[0], line(1, true), p.time.iter().zip(&p.granchain).step_by(every).map(|(&t, &x)| (ms(t), x)).collect()),
+            Series::new(
+                "engine",
+                PALETTE[2],
+                line(3, false),
+                p.time
+                    .iter()
+                    .zip(&p.engine)
+                    .step_by(every)
+                    .map(|(&t, &x)| (ms(t), x))
+                    .collect(),
+            ),
+            Series::new(
+                "granchain",
+                PALETTE[0],
+                line(1, true),
+                p.time
+                    .iter()
+                    .zip(&p.granchain)
+                    .step_by(every)
+                    .map(|(&t, &x)| (ms(t), x))
+                    .collect(),
+            ),
         ],
         legend: LegendAt::UpperRight,
     };
     // Tick labels stay short: the difference is drawn in units of a power of ten.
-    let d: Vec<f64> = p.engine.iter().zip(&p.granchain).map(|(&a, &b)| (a - b) / p.scale).collect();
+    let d: Vec<f64> = p
+        .engine
+        .iter()
+        .zip(&p.granchain)
+        .map(|(&a, &b)| (a - b) / p.scale)
+        .collect();
     let d_max = d.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    let e10 = if d_max > 0.0 { d_max.log10().floor() as i32 } else { 0 };
+    let e10 = if d_max > 0.0 {
+        d_max.log10().floor() as i32
+    } else {
+        0
+    };
     let unit = 10f64.powi(e10);
     let diff = Panel {
         title: "engine - granchain".into(),
@@ -121,7 +170,12 @@ pub fn figure(v: &Verification, stem: &str) -> Figure {
             "difference",
             PALETTE[1],
             line(1, false),
-            p.time.iter().zip(&d).step_by(every).map(|(&t, &x)| (ms(t), x / unit)).collect(),
+            p.time
+                .iter()
+                .zip(&d)
+                .step_by(every)
+                .map(|(&t, &x)| (ms(t), x / unit))
+                .collect(),
         )],
         legend: LegendAt::UpperRight,
     };
@@ -129,10 +183,12 @@ pub fn figure(v: &Verification, stem: &str) -> Figure {
     let mut pts: Vec<(f64, f64)> = v.law.engine.iter().map(|&(d, f)| (d * 1e6, f)).collect();
     pts.sort_by(|a, b| a.0.total_cmp(&b.0));
     let d_hi = pts.iter().fold(0.0f64, |m, p| m.max(p.0));
-    let theory: Vec<(f64, f64)> = (0..=50).map(|i| {
-        let d = d_hi * i as f64 / 50.0;
-        (d, k * (d * 1e-6).powf(n))
-    }).collect();
+    let theory: Vec<(f64, f64)> = (0..=50)
+        .map(|i| {
+            let d = d_hi * i as f64 / 50.0;
+            (d, k * (d * 1e-6).powf(n))
+        })
+        .collect();
     // Thin the engine's points so the SVG stays small.
     let step = (pts.len() / 200).max(1);
     let pts: Vec<(f64, f64)> = pts.into_iter().step_by(step).collect();
@@ -141,8 +197,22 @@ pub fn figure(v: &Verification, stem: &str) -> Figure {
         x: Axis::new("overlap (um)", None),
         y: Axis::new("force (N)", None),
         series: vec![
-            Series::new("engine (from the dump)", PALETTE[2], Style::Markers { marker: crate::report::Marker::Circle, filled: false, size: 2 }, pts),
-            Series::new(format!("granchain k delta^{n}"), PALETTE[0], line(1, false), theory),
+            Series::new(
+                "engine (from the dump)",
+                PALETTE[2],
+                Style::Markers {
+                    marker: crate::report::Marker::Circle,
+                    filled: false,
+                    size: 2,
+                },
+                pts,
+            ),
+            Series::new(
+                format!("granchain k delta^{n}"),
+                PALETTE[0],
+                line(1, false),
+                theory,
+            ),
         ],
         legend: LegendAt::UpperLeft,
     };

@@ -169,7 +169,11 @@ pub fn load_cases(dir: &Path, filter: Option<&str>) -> Result<Vec<Case>, SuiteEr
     paths.sort();
     let mut out = Vec::new();
     for p in paths {
-        let name = p.file_stem().unwrap_or_default().to_string_lossy().to_string();
+        let name = p
+            .file_stem()
+            .unwrap_or_default()
+            .to_string_lossy()
+            .to_string();
         if filter.is_some_and(|f| !name.contains(f)) {
             continue;
         }
@@ -179,7 +183,10 @@ pub fn load_cases(dir: &Path, filter: Option<&str>) -> Result<Vec<Case>, SuiteEr
         let config = Config::from_toml(&config_text, &[], &format!("{} [config]", p.display()))
             .map_err(|e| err(&p, e.to_string()))?;
         if file.expect == Expect::Agree && file.expect_cause.is_some() {
-            return Err(err(&p, "expect_cause goes with expect = \"disagree\"".into()));
+            return Err(err(
+                &p,
+                "expect_cause goes with expect = \"disagree\"".into(),
+            ));
         }
         let mut export = ExportOptions::default();
         if let Some(k) = file.export.dump_every {
@@ -199,22 +206,38 @@ pub fn load_cases(dir: &Path, filter: Option<&str>) -> Result<Vec<Case>, SuiteEr
         });
     }
     if out.is_empty() {
-        return Err(err(dir, format!("no case files{}", filter.map(|f| format!(" matching `{f}`")).unwrap_or_default())));
+        return Err(err(
+            dir,
+            format!(
+                "no case files{}",
+                filter
+                    .map(|f| format!(" matching `{f}`"))
+                    .unwrap_or_default()
+            ),
+        ));
     }
     Ok(out)
 }
 
 /// The engine's version: the banner line of `lmp -h`.
 pub fn lammps_version(lmp: &Path) -> Result<String, SuiteError> {
-    let out = Command::new(lmp).arg("-h").output().map_err(|e| SuiteError::Engine {
-        lmp: lmp.display().to_string(),
-        message: e.to_string(),
-    })?;
+    let out = Command::new(lmp)
+        .arg("-h")
+        .output()
+        .map_err(|e| SuiteError::Engine {
+            lmp: lmp.display().to_string(),
+            message: e.to_string(),
+        })?;
     let text = String::from_utf8_lossy(&out.stdout);
     Ok(text
         .lines()
         .find(|l| l.contains("Large-scale Atomic/Molecular Massively Parallel Simulator"))
-        .map(|l| l.trim().replace("Large-scale Atomic/Molecular Massively Parallel Simulator", "LAMMPS"))
+        .map(|l| {
+            l.trim().replace(
+                "Large-scale Atomic/Molecular Massively Parallel Simulator",
+                "LAMMPS",
+            )
+        })
         .unwrap_or_else(|| "LAMMPS (version line not found in `lmp -h`)".into()))
 }
 
@@ -224,11 +247,24 @@ pub fn run_case(case: &Case, lmp: &Path, work: &Path) -> CaseResult {
     let mut engine_seconds = 0.0;
     let verification = (|| -> Result<Verification, String> {
         let _ = std::fs::remove_file(dir.join(&case.export.dump_file));
-        crate::export::lammps::write(&case.config, &format!("verify/cases/{}.toml", case.name), &case.export, &dir)
-            .map_err(|e| format!("export: {e}"))?;
+        crate::export::lammps::write(
+            &case.config,
+            &format!("verify/cases/{}.toml", case.name),
+            &case.export,
+            &dir,
+        )
+        .map_err(|e| format!("export: {e}"))?;
         let t = Instant::now();
         let status = Command::new(lmp)
-            .args(["-in", crate::export::INPUT_FILE, "-log", "log.lammps", "-screen", "none", "-nocite"])
+            .args([
+                "-in",
+                crate::export::INPUT_FILE,
+                "-log",
+                "log.lammps",
+                "-screen",
+                "none",
+                "-nocite",
+            ])
             .current_dir(&dir)
             .status()
             .map_err(|e| format!("{}: {e}", lmp.display()))?;
@@ -252,7 +288,8 @@ pub fn run_case(case: &Case, lmp: &Path, work: &Path) -> CaseResult {
             probe_bead: None,
         };
         let v = super::verify(&opts).map_err(|e| e.to_string())?;
-        super::write_report(&v, &dir, &format!("{}: {}", case.name, case.description)).map_err(|e| e.to_string())?;
+        super::write_report(&v, &dir, &format!("{}: {}", case.name, case.description))
+            .map_err(|e| e.to_string())?;
         Ok(v)
     })();
     CaseResult {
@@ -291,7 +328,11 @@ pub fn summary(r: &SuiteResult, engine_package: &str) -> String {
          `verify/cases/`, its input (`in.granchain`), dump and full report are written to the \
          case's directory. {} of {} cases behaved as expected.",
         r.engine_version,
-        if engine_package.is_empty() { String::new() } else { format!(" (package {engine_package})") },
+        if engine_package.is_empty() {
+            String::new()
+        } else {
+            format!(" (package {engine_package})")
+        },
         r.cases.iter().filter(|c| c.as_expected()).count(),
         r.cases.len()
     ));
@@ -301,21 +342,43 @@ pub fn summary(r: &SuiteResult, engine_package: &str) -> String {
         .iter()
         .map(|c| {
             let (outcome, gran) = match &c.verification {
-                Ok(v) => (if v.agrees() { "agrees" } else { "disagrees" }.to_string(), format!("{:.2}", v.granchain_seconds)),
-                Err(e) => (format!("no verdict: {}", e.lines().next().unwrap_or("")), "-".into()),
+                Ok(v) => (
+                    if v.agrees() { "agrees" } else { "disagrees" }.to_string(),
+                    format!("{:.2}", v.granchain_seconds),
+                ),
+                Err(e) => (
+                    format!("no verdict: {}", e.lines().next().unwrap_or("")),
+                    "-".into(),
+                ),
             };
             vec![
                 c.case.name.clone(),
                 c.case.tests.clone(),
                 format!("{:?}", c.case.expect).to_lowercase(),
                 outcome,
-                if c.as_expected() { "as expected" } else { "UNEXPECTED" }.to_string(),
+                if c.as_expected() {
+                    "as expected"
+                } else {
+                    "UNEXPECTED"
+                }
+                .to_string(),
                 format!("{:.2}", c.engine_seconds),
                 gran,
             ]
         })
         .collect();
-    md.table(&["case", "what it tests", "expected", "engine", "verdict", "engine s", "granchain s (dt and dt/2)"], &rows);
+    md.table(
+        &[
+            "case",
+            "what it tests",
+            "expected",
+            "engine",
+            "verdict",
+            "engine s",
+            "granchain s (dt and dt/2)",
+        ],
+        &rows,
+    );
     md.heading(2, "Every check");
     let mut rows = Vec::new();
     for c in &r.cases {
@@ -334,7 +397,11 @@ pub fn summary(r: &SuiteResult, engine_package: &str) -> String {
         .cases
         .iter()
         .filter_map(|c| c.verification.as_ref().ok().map(|v| (c, v)))
-        .flat_map(|(c, v)| v.causes.iter().map(move |x| format!("{}: **{}**: {}", c.case.name, x.name, x.text)))
+        .flat_map(|(c, v)| {
+            v.causes
+                .iter()
+                .map(move |x| format!("{}: **{}**: {}", c.case.name, x.name, x.text))
+        })
         .collect();
     if !causes.is_empty() {
         md.heading(2, "Causes named");
