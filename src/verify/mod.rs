@@ -539,11 +539,11 @@ fn contact_samples(chain: &Chain, s: &Sampled, min_fraction: f64) -> Vec<Vec<(f6
     let mut per = vec![Vec::new(); n - 1];
     for k in 0..s.t.len() {
         let mut f = chain.left_external_force();
-        for j in 0..n - 1 {
+        for (j, samples) in per.iter_mut().enumerate() {
             f -= chain.mass[j] * s.a[k][j];
             let d = chain.overlap(&s.u[k], j);
             if d > min_overlap && f > 0.0 {
-                per[j].push((d, f));
+                samples.push((d, f));
             }
         }
     }
@@ -570,6 +570,15 @@ fn fit_law(chain: &Chain, per: &[Vec<(f64, f64)>], contacts: &[usize]) -> Option
     Some((n, (my - n * mx).exp()))
 }
 
+/// The larger of two deviations, NaN if either is: a NaN in the engine's output must fail.
+fn worse(m: f64, d: f64) -> f64 {
+    if m.is_nan() || d.is_nan() {
+        f64::NAN
+    } else {
+        m.max(d)
+    }
+}
+
 /// Energy of every frame (kinetic plus the contacts' potential from the overlaps, with the
 /// work of the precompression's end forces), relative to the first: the largest deviation
 /// and the last frame's.
@@ -580,9 +589,7 @@ fn energy_drift(chain: &Chain, s: &Sampled) -> (f64, f64) {
     for k in 0..s.t.len() {
         let e = chain.energy(&s.u[k], &s.v[k]);
         last = e / e0 - 1.0;
-        if !(last.abs() <= worst) {
-            worst = last.abs();
-        }
+        worst = worse(worst, last.abs());
     }
     (worst, last)
 }
@@ -863,16 +870,18 @@ pub fn verify_dump(dump: &Dump, path: &str, opts: &Options) -> Result<Verificati
     // Frame by frame.
     let mut dv_max: f64 = 0.0;
     let mut vv_v: f64 = 0.0;
+    let mut at = (0usize, 0usize);
     for k in 0..times.len() {
         for i in 0..n {
             let d = (engine.v[k][i] - g.v[k][i]).abs() / v_scale;
-            if !(d <= dv_max) {
-                dv_max = d;
+            if d.is_nan() || d > dv_max {
+                at = (i, k);
             }
+            dv_max = worse(dv_max, d);
             vv_v = vv_v.max(4.0 / 3.0 * (g.v[k][i] - g2.v[k][i]).abs() / v_scale);
         }
     }
-    rows.push(Row::new("frames", "velocities: largest |v_engine - v_granchain| / v_max over all frames and beads", dv_max, 0.0, "granchain", dv_max, rounding + vv_v,
+    rows.push(Row::new("frames", format!("velocities: largest |v_engine - v_granchain| / v_max over all frames and beads (bead {} at t = {:.4e} s)", at.0 + 1, times[at.1]), dv_max, 0.0, "granchain", dv_max, rounding + vv_v,
         format!("{rounding_why} + velocity Verlet's error at this dt {vv_v:.2e} (Richardson, dt vs dt/2)")));
 
     // Peak by peak.
@@ -889,14 +898,10 @@ pub fn verify_dump(dump: &Dump, path: &str, opts: &Options) -> Result<Verificati
                 compared += 1;
                 if r.0 > 0.0 {
                     let d = (e.0 - r.0).abs() / r.0;
-                    if !(d <= dt_max) {
-                        dt_max = d;
-                    }
+                    dt_max = worse(dt_max, d);
                 }
                 let d = (e.1 - r.1).abs() / r.1;
-                if !(d <= dvp_max) {
-                    dvp_max = d;
-                }
+                dvp_max = worse(dvp_max, d);
                 if let Some(r2) = pg2[i] {
                     if r.0 > 0.0 {
                         vv_t = vv_t.max(4.0 / 3.0 * (r.0 - r2.0).abs() / r.0);
