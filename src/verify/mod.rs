@@ -1260,13 +1260,11 @@ fn theory_checks(
         let max_overlap = |s: &Sampled| -> Option<f64> {
             let d = |k: usize| chain.overlap(&s.u[k], 0);
             let dd = |k: usize| s.v[k][0] - s.v[k][1];
-            let ddd = |k: usize| s.a[k][0] - s.a[k][1];
             (1..s.t.len())
                 .find(|&k| dd(k - 1) > 0.0 && dd(k) <= 0.0)
                 .map(|k| {
                     let h = s.t[k] - s.t[k - 1];
                     // The overlap's Hermite cubic uses the relative velocity as its derivative.
-                    let _ = ddd;
                     crate::numerics::hermite::maximum(d(k - 1), dd(k - 1), d(k), dd(k), h).1
                 })
         };
