@@ -69,9 +69,18 @@ impl PerBead {
         self.slot
     }
 
-    /// The values as a plain vector.
+    /// The values as a plain vector, moved within the row's own buffer (no second
+    /// allocation: a large final state handed on costs no copy of its memory).
     pub fn into_vec(self) -> Vec<f64> {
-        self.to_vec()
+        let PerBead {
+            mut buf,
+            start,
+            len,
+            ..
+        } = self;
+        buf.copy_within(start..start + len, 0);
+        buf.truncate(len);
+        buf
     }
 }
 

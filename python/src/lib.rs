@@ -691,9 +691,9 @@ impl NativeRun {
                 "the final state was taken already".into(),
             ));
         }
-        let x = std::mem::take(&mut s.x);
-        let v = std::mem::take(&mut s.v);
-        let a = std::mem::take(&mut s.a);
+        let x = std::mem::replace(&mut s.x, granchain::layout::PerBead::zeros(0, 0)).into_vec();
+        let v = std::mem::replace(&mut s.v, granchain::layout::PerBead::zeros(0, 0)).into_vec();
+        let a = std::mem::replace(&mut s.a, granchain::layout::PerBead::zeros(0, 0)).into_vec();
         let t = s.t;
         PyTuple::new(
             py,
@@ -881,12 +881,12 @@ impl NativeRun {
         }
         let taken = out.final_state.x.len() != self.beads;
         if taken {
-            out.final_state.x = vec![0.0; self.beads];
+            out.final_state.x = granchain::layout::PerBead::zeros(self.beads, 0);
         }
         let r = catch_unwind(AssertUnwindSafe(|| f(&out)))
             .unwrap_or_else(|p| Err(internal_error(py, p)));
         if taken {
-            out.final_state.x = Vec::new();
+            out.final_state.x = granchain::layout::PerBead::zeros(0, 0);
         }
         if cached.is_some() {
             out.peaks = granchain::observe::peaks::Peaks::new(0, self.peak_threshold);

@@ -452,9 +452,9 @@ struct Sampled {
 fn from_states(states: &[State], t: &[f64]) -> Sampled {
     Sampled {
         t: t.to_vec(),
-        u: states.iter().map(|s| s.x.clone()).collect(),
-        v: states.iter().map(|s| s.v.clone()).collect(),
-        a: states.iter().map(|s| s.a.clone()).collect(),
+        u: states.iter().map(|s| s.x.to_vec()).collect(),
+        v: states.iter().map(|s| s.v.to_vec()).collect(),
+        a: states.iter().map(|s| s.a.to_vec()).collect(),
     }
 }
 
@@ -1368,7 +1368,7 @@ pub fn granchain_dump(config: &Config, every: u64) -> Result<Dump, VerifyError> 
             step: st,
             time: Some(st as f64 * dt),
             x: x0.iter().zip(&s.x).map(|(a, u)| a + u).collect(),
-            v: s.v.clone(),
+            v: s.v.to_vec(),
             f: s.a.iter().zip(&c.mass).map(|(a, m)| a * m).collect(),
         })
         .collect();
