@@ -1,5 +1,6 @@
 //! Checks made before a run starts: will it fit in memory, is its fixed step far above the
-//! stability limit, can its output directory be written. Each returns a typed error that
+//! stability limit, will it end in a sensible number of steps, can its output directory be
+//! written. Each returns a typed error that
 //! says what to change; callers (the command line, sweep planning) decide how to report it.
 
 use crate::config::Resolved;
@@ -11,6 +12,69 @@ use thiserror::Error;
 /// more, see [`check_memory`]). The test `million_beads_memory_is_linear` in
 /// tests/cli_robustness.rs measures the peak resident memory per bead against this bound.
 pub const BYTES_PER_BEAD: f64 = 400.0;
+
+/// The most fixed steps a run takes without `--force`. A run of the paper's chain (400 beads,
+/// dt = 1e-8 s) takes 1.5e6; 1e11 steps of even a 2-bead chain are hours of work, and a step
+/// count above it is almost always a mistyped dt or stop.
+pub const MAX_STEPS: f64 = 1e11;
+
+/// The longest predicted wall time of a run without `--force`: one day, s.
+pub const MAX_WALL_SECONDS: f64 = 86_400.0;
+
+/// Particle-steps per second the predicted wall time assumes: above the fastest rate granchain
+/// reaches (velocity Verlet with its active region, 2.2e9 on one core of the development
+/// machine; the full chain 3.0e8), so a predicted day is at least a day.
+pub const FASTEST_RATE: f64 = 1e10;
+
+/// How long a run will be, estimated before it starts ([`estimate_length`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunLength {
+    /// Simulated time the run covers, s.
+    pub duration: f64,
+    /// Where the duration comes from, for messages (`stop.end_time`, or the pulse's
+    /// expected arrival at the stop bead).
+    pub from: String,
+    /// Fixed steps (`duration / dt`); `None` for adaptive methods, which choose their steps.
+    pub steps: Option<f64>,
+    /// Beads of the chain.
+    pub beads: usize,
+}
+
+impl RunLength {
+    /// Particle-steps (`steps * beads`), 0 for adaptive methods.
+    pub fn particle_steps(&self) -> f64 {
+        self.steps.unwrap_or(0.0) * self.beads as f64
+    }
+
+    /// The least wall time the run can take, at [`FASTEST_RATE`], s.
+    pub fn min_wall_seconds(&self) -> f64 {
+        self.particle_steps() / FASTEST_RATE
+    }
+
+    /// Whether the run is above [`MAX_STEPS`] or [`MAX_WALL_SECONDS`].
+    pub fn too_long(&self) -> bool {
+        self.steps.is_some_and(|s| !(s <= MAX_STEPS))
+            || !(self.min_wall_seconds() <= MAX_WALL_SECONDS)
+    }
+}
+
+/// A wall time in the largest unit that keeps it above 1 (`3.2 h`, `1.5e289 days`).
+pub fn human_seconds(s: f64) -> String {
+    if !s.is_finite() {
+        return format!("{s} s");
+    }
+    if s < 120.0 {
+        format!("{s:.1} s")
+    } else if s < 7200.0 {
+        format!("{:.1} min", s / 60.0)
+    } else if s < 2.0 * 86_400.0 {
+        format!("{:.1} h", s / 3600.0)
+    } else if s < 1e6 * 86_400.0 {
+        format!("{:.1} days", s / 86_400.0)
+    } else {
+        format!("{:.1e} days", s / 86_400.0)
+    }
+}
 
 /// A run refused before it started.
 #[derive(Debug, Clone, Error, PartialEq)]
@@ -57,6 +121,44 @@ pub enum PreflightError {
         /// The highest angular frequency estimate, rad/s.
         omega_max: f64,
     },
+    /// A fixed-step run of more than [`MAX_STEPS`] steps, or of more than
+    /// [`MAX_WALL_SECONDS`] at [`FASTEST_RATE`].
+    #[error(
+        "integrator.dt = {dt:?}: the run would take about {steps:.2e} steps (t = {duration:.3e} s, {from}, divided by dt) \
+         of {beads} beads, at least {wall} at {rate:.0e} particle-steps/s; refused above {max_steps:.0e} steps or a day; \
+         use a larger dt, an adaptive method or an earlier stop, or pass --force to run anyway",
+        rate = FASTEST_RATE,
+        max_steps = MAX_STEPS
+    )]
+    TooLong {
+        /// The requested step, s.
+        dt: f64,
+        /// The estimated number of steps.
+        steps: f64,
+        /// The simulated time, s.
+        duration: f64,
+        /// Where the simulated time comes from.
+        from: String,
+        /// Beads of the chain.
+        beads: usize,
+        /// The least wall time, as text.
+        wall: String,
+    },
+}
+
+impl PreflightError {
+    /// The run-length refusal of a run whose estimate is `l` (`None` if it is within the
+    /// limits).
+    pub fn too_long(l: &RunLength, dt: f64) -> Option<PreflightError> {
+        l.too_long().then(|| PreflightError::TooLong {
+            dt,
+            steps: l.steps.unwrap_or(f64::NAN),
+            duration: l.duration,
+            from: l.from.clone(),
+            beads: l.beads,
+            wall: human_seconds(l.min_wall_seconds()),
+        })
+    }
 }
 
 /// Refuse a bead count whose chain alone cannot fit in the memory available now (before the
@@ -133,6 +235,56 @@ pub fn check_stability(r: &Resolved) -> Result<(), PreflightError> {
         });
     }
     Ok(())
+}
+
+/// Estimate how long a run is before it starts. The simulated time is `stop.end_time`, or,
+/// when the run stops at a bead (the earlier of the two when both are set), the pulse's
+/// expected arrival there: one bead per 1.19 T0 (the spacing of the peaks of Nesterenko's
+/// solitary wave launched by a striker, docs/model.md), T0 = (m/k)^{2/5} v^{-1/5} of the
+/// heaviest bead, the softest contact and the fastest initial speed, so the estimate errs
+/// long for chains whose pulse is faster (precompressed, lighter beads). A fixed-step method
+/// takes `duration / dt` steps.
+pub fn estimate_length(r: &Resolved) -> RunLength {
+    let speed = r.velocities.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let arrival = r.stop.peak_passed_bead.map(|k| {
+        let m = r.chain.mass.iter().cloned().fold(0.0, f64::max);
+        let kn = r
+            .chain
+            .stiffness
+            .iter()
+            .cloned()
+            .fold(f64::INFINITY, f64::min);
+        let t0 = crate::theory::natural_time(m, kn, speed.max(1e-300));
+        (
+            crate::theory::nesterenko::discrete::PEAK_SPACING_T0 * t0 * (k as f64 + 1.0),
+            k,
+        )
+    });
+    let (duration, from) = match (r.stop.end_time, arrival) {
+        (Some(t), Some((a, k))) if a < t => {
+            (a, format!("the pulse's expected arrival at bead {}", k + 1))
+        }
+        (Some(t), _) => (t, "stop.end_time".to_string()),
+        (None, Some((a, k))) => (a, format!("the pulse's expected arrival at bead {}", k + 1)),
+        (None, None) => (0.0, "no stop".to_string()),
+    };
+    let steps = (!r.method.info.adaptive).then(|| (duration / r.settings.dt).ceil());
+    RunLength {
+        duration,
+        from,
+        steps,
+        beads: r.chain.len(),
+    }
+}
+
+/// Refuse a fixed-step run above [`MAX_STEPS`] steps or a predicted day ([`estimate_length`]);
+/// adaptive methods are not estimated. Returns the estimate when the run is accepted.
+pub fn check_length(r: &Resolved) -> Result<RunLength, PreflightError> {
+    let l = estimate_length(r);
+    match PreflightError::too_long(&l, r.settings.dt) {
+        Some(e) => Err(e),
+        None => Ok(l),
+    }
 }
 
 /// Create `dir` if needed and check that a file can be made in it.

@@ -70,5 +70,26 @@ pub fn cmd_advise(a: AdviseArgs) -> Result<(), Failure> {
         print!("{}", report(&adv));
         println!("advise took {:.1} s wall", clock.elapsed().as_secs_f64());
     }
-    Ok(())
+    too_long(&adv).map_or(Ok(()), |m| Err(Failure::run(format!("{path}: {m}"))))
+}
+
+/// Why the recommended run is refused as `granchain run` would refuse it: more than
+/// [`preflight::MAX_STEPS`] fixed steps, or more than a day of CPU time at the rate the
+/// pilots measured (the advice's own prediction).
+fn too_long(adv: &crate::study::advise::Advice) -> Option<String> {
+    use crate::preflight::{self, human_seconds};
+    let method = adv.method?;
+    let steps = adv.dt.map(|dt| (adv.full_end_time / dt).ceil());
+    let over_steps = steps.is_some_and(|s| !(s <= preflight::MAX_STEPS));
+    let over_time = adv.predicted_cpu_seconds > preflight::MAX_WALL_SECONDS;
+    (over_steps || over_time).then(|| {
+        format!(
+            "the recommended run ({method}{}) would take {}{} of CPU time as the pilots predict; \
+             `granchain run` refuses runs above {:.0e} steps or a day without --force: loosen --tol, or run it with --force",
+            adv.dt.map(|d| format!(" at dt {d:.4e} s")).or(adv.rtol.map(|r| format!(" at rtol {r:.3e}"))).unwrap_or_default(),
+            steps.map(|s| format!("about {s:.2e} steps and ")).unwrap_or_default(),
+            human_seconds(adv.predicted_cpu_seconds),
+            preflight::MAX_STEPS
+        )
+    })
 }

@@ -55,7 +55,8 @@ pub struct RunArgs {
     /// Replace the results in an existing output directory.
     #[arg(long)]
     pub overwrite: bool,
-    /// Run even when the fixed dt is far above the estimated stability limit.
+    /// Run even when the fixed dt is far above the estimated stability limit, or the run
+    /// would take more than 1e11 steps or a day (estimated before it starts).
     #[arg(long)]
     pub force: bool,
 }
@@ -94,6 +95,7 @@ pub fn cmd_run(a: RunArgs) -> Result<(), Failure> {
     }
     if !a.force {
         preflight::check_stability(&r).map_err(|m| Failure::input(format!("{path}: {m}")))?;
+        preflight::check_length(&r).map_err(|m| Failure::input(format!("{path}: {m}")))?;
     }
     preflight::check_memory(&r).map_err(|m| Failure::input(format!("{path}: {m}")))?;
     // An output directory that cannot be written is bad input, found before the run rather

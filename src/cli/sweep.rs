@@ -3,7 +3,7 @@
 use super::failure::Failure;
 use super::progress::Bar;
 use crate::progress::Silent;
-use crate::sweep::{collect, exec, load_plan, out_dir, slurm};
+use crate::sweep::{collect, exec, load_plan_forced, out_dir, slurm};
 use clap::{Args, Subcommand};
 use std::path::PathBuf;
 
@@ -23,6 +23,9 @@ pub enum SweepCommand {
     Plan {
         /// Sweep spec (TOML); see validation/sweeps/gamma-scan.toml.
         spec: PathBuf,
+        /// Accept tasks above the stability or run-length limits (as `run --force`).
+        #[arg(long)]
+        force: bool,
     },
     /// Run the tasks in parallel (skipping those already done), then collect.
     Run(SweepRunArgs),
@@ -49,6 +52,9 @@ pub struct SweepRunArgs {
     /// Run only these tasks (I, I-J or a comma list), e.g. from a scheduler; does not collect.
     #[arg(long, value_name = "LIST")]
     pub task: Option<String>,
+    /// Run tasks above the stability or run-length limits (sets the spec's sweep.force).
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// `granchain sweep submit` options.
@@ -86,13 +92,21 @@ pub struct SubmitArgs {
     /// Write the job script but do not submit it.
     #[arg(long)]
     pub script_only: bool,
+    /// Run tasks above the stability or run-length limits (sets the spec's sweep.force).
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// The `sweep` subcommand.
 pub fn command(a: SweepArgs) -> Result<(), Failure> {
     match a.command {
-        SweepCommand::Plan { spec } => {
-            print!("{}", load_plan(&spec).map_err(Failure::input)?.table());
+        SweepCommand::Plan { spec, force } => {
+            print!(
+                "{}",
+                load_plan_forced(&spec, force)
+                    .map_err(Failure::input)?
+                    .table()
+            );
             Ok(())
         }
         SweepCommand::Run(r) => cmd_run(r),
@@ -115,7 +129,7 @@ pub fn command(a: SweepArgs) -> Result<(), Failure> {
 }
 
 fn cmd_run(a: SweepRunArgs) -> Result<(), Failure> {
-    let plan = load_plan(&a.spec).map_err(Failure::input)?;
+    let plan = load_plan_forced(&a.spec, a.force).map_err(Failure::input)?;
     let dir = out_dir(&plan, &a.spec, &a.out);
     let selection = a
         .task
@@ -181,7 +195,7 @@ fn cmd_submit(a: SubmitArgs) -> Result<(), Failure> {
             "sweep submit needs a backend: pass --slurm (the only one)",
         ));
     }
-    let plan = load_plan(&a.spec).map_err(Failure::input)?;
+    let plan = load_plan_forced(&a.spec, a.force).map_err(Failure::input)?;
     let dir = out_dir(&plan, &a.spec, &a.out);
     let o = slurm::Options {
         partition: a.partition,

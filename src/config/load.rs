@@ -39,7 +39,10 @@ pub enum LoadError {
 
 /// An override's value: TOML if it parses as one, else the text as a string.
 fn parse_value(raw: &str) -> toml::Value {
-    match format!("v = {raw}").parse::<toml::Table>() {
+    let text = format!("v = {raw}");
+    // A list holding a number too large for TOML: the number quoted, the list kept.
+    let text = quote_oversized_numbers(&text).unwrap_or(text);
+    match text.parse::<toml::Table>() {
         Ok(mut t) => t.remove("v").unwrap(),
         Err(_) => toml::Value::String(raw.to_string()),
     }
@@ -51,8 +54,90 @@ fn split_key(key: &str) -> Option<(&str, &str)> {
     (!s.is_empty() && !k.is_empty() && !k.contains('.')).then_some((s, k))
 }
 
+/// A number literal beyond the range a config holds (an integer beyond i64, a float beyond
+/// f64), written where `value` is, if any: a `--set` value or a quoted-back file literal
+/// reaches the setter as a string.
+fn oversized_number(value: &toml::Value) -> Option<&str> {
+    match value {
+        toml::Value::String(s) => oversized_literal(s).map(|_| s.as_str()),
+        toml::Value::Array(a) => a.iter().find_map(oversized_number),
+        _ => None,
+    }
+}
+
+/// What kind of oversized number `s` is: `Some(true)` an integer beyond i64, `Some(false)` a
+/// float beyond f64.
+fn oversized_literal(s: &str) -> Option<bool> {
+    let plain = s.replace('_', "");
+    let digits = plain.strip_prefix(['-', '+']).unwrap_or(&plain);
+    if digits.is_empty() || !digits.as_bytes()[0].is_ascii_digit() {
+        return None;
+    }
+    if digits.bytes().all(|b| b.is_ascii_digit()) {
+        return plain.parse::<i64>().is_err().then_some(true);
+    }
+    let float_like = digits
+        .bytes()
+        .all(|b| b.is_ascii_digit() || matches!(b, b'.' | b'e' | b'E' | b'-' | b'+'));
+    (float_like && plain.parse::<f64>().is_ok_and(f64::is_infinite)).then_some(false)
+}
+
+/// The value with its oversized integer literals as floats (an integer too large for i64
+/// is a fine value of a float key, `gamma = 100000000000000000000`).
+fn widened(value: &toml::Value) -> Option<toml::Value> {
+    match value {
+        toml::Value::String(s) if oversized_literal(s) == Some(true) => {
+            Some(toml::Value::Float(s.replace('_', "").parse().ok()?))
+        }
+        toml::Value::Array(a) if oversized_number(value).is_some() => Some(toml::Value::Array(
+            a.iter()
+                .map(|x| widened(x).unwrap_or_else(|| x.clone()))
+                .collect(),
+        )),
+        _ => None,
+    }
+}
+
+/// Store `v` with the key's setter; a type error from an oversized integer is tried again
+/// with it as a float (float keys take it), else reported as too large by [`explain`].
+fn store_widening(c: &mut Config, key: &Key, v: &toml::Value) -> Result<(), SetError> {
+    match keys::store(c, key, v.clone()) {
+        Err(SetError::Type(m)) => match widened(v) {
+            Some(w) if keys::store(c, key, w.clone()).is_ok() => Ok(()),
+            _ => Err(SetError::Type(m)),
+        },
+        r => r,
+    }
+}
+
+/// The largest value an integer key takes, for the "too large" message.
+fn integer_ceiling(key: &Key) -> String {
+    match (key.section, key.name, key.check) {
+        ("chain", "beads", _) => format!("{}", super::MAX_BEADS),
+        (_, _, keys::Check::Bead) => "N, the number of beads".into(),
+        (_, _, keys::Check::Contact) | ("chain", "interface", _) => {
+            "N - 1, one less than the number of beads".into()
+        }
+        _ => format!("{} (the largest integer a config holds)", i64::MAX),
+    }
+}
+
 /// A refused value as a message: type errors get their location `at` and the key's help.
 fn explain(e: SetError, key: &Key, value: &toml::Value, at: &str) -> InvalidValue {
+    if let (SetError::Type(_), Some(big)) = (&e, oversized_number(value)) {
+        let what = if oversized_literal(big) == Some(false) {
+            format!(
+                "too large for a number (at most about {:.4e}); allowed: {}",
+                f64::MAX,
+                key.allowed
+            )
+        } else if big.starts_with('-') {
+            format!("too large a negative number; allowed: {}", key.allowed)
+        } else {
+            format!("too large; at most {}", integer_ceiling(key))
+        };
+        return InvalidValue::new(key.dotted(), big, format!("{what}{at}"));
+    }
     match e {
         SetError::Type(message) => InvalidValue::new(
             key.dotted(),
@@ -67,6 +152,10 @@ impl Config {
     /// Parse TOML text, apply `KEY=VALUE` overrides (through [`Config::set`]), reject unknown
     /// keys. `path` names the source in messages.
     pub fn from_toml(text: &str, overrides: &[String], path: &str) -> Result<Config, LoadError> {
+        // Numbers too large for TOML are a syntax error of the parser; quoted, they reach the
+        // key's setter, which names the key and its range ("too large; at most ...").
+        let quoted = quote_oversized_numbers(text);
+        let text = quoted.as_deref().unwrap_or(text);
         let file: toml::Table = text
             .parse()
             .map_err(|e: toml::de::Error| LoadError::Syntax {
@@ -133,7 +222,7 @@ impl Config {
                 kind_ok = false;
             }
         } else if let Some(v) = file.get("chain").and_then(|s| s.get("kind")) {
-            if let Err(e) = keys::store(&mut c, kind_key, v.clone()) {
+            if let Err(e) = store_widening(&mut c, kind_key, v) {
                 errors.push(explain(e, kind_key, v, &at("chain", "kind")));
                 kind_ok = false;
             }
@@ -148,7 +237,7 @@ impl Config {
                 {
                     continue;
                 }
-                if let Err(e) = keys::store(&mut c, key, v.clone()) {
+                if let Err(e) = store_widening(&mut c, key, v) {
                     errors.push(explain(e, key, v, &at(sec, k)));
                 }
             }
@@ -229,8 +318,33 @@ impl Config {
         let Some(k) = keys::find(sec, name) else {
             return Err(Some(unknown(sec, name, v)));
         };
-        keys::store(self, k, v.clone()).map_err(|e| Some(explain(e, k, &v, at)))
+        store_widening(self, k, &v).map_err(|e| Some(explain(e, k, &v, at)))
     }
+}
+
+/// `text` with every number literal that TOML cannot hold (beyond i64 or f64) in quotes, if there
+/// is one; the value's start, and so its line and column, stay where they were.
+fn quote_oversized_numbers(text: &str) -> Option<String> {
+    let mut t = text.to_string();
+    let mut changed = false;
+    // Each round quotes the literal the parser stopped at; a bound keeps a pathological text
+    // (thousands of such literals) from costing more than a few parses.
+    for _ in 0..64 {
+        let Err(e) = t.parse::<toml::Table>() else {
+            break;
+        };
+        let Some(span) = e.span() else { break };
+        let Some(lit) = t.get(span.clone()) else {
+            break;
+        };
+        if oversized_literal(lit).is_none() {
+            break;
+        }
+        t.insert(span.end, '"');
+        t.insert(span.start, '"');
+        changed = true;
+    }
+    changed.then_some(t)
 }
 
 /// Line and column (1-based) of byte `offset` in `text`.

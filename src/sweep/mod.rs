@@ -165,7 +165,16 @@ pub enum SweepError {
 
 /// Read a spec and check every task of it.
 pub fn load_plan(spec: &Path) -> Result<plan::Plan, SweepError> {
-    plan::Plan::new(spec::Spec::load(spec)?)
+    load_plan_forced(spec, false)
+}
+
+/// [`load_plan`], with `force` (the command line's `--force`) setting the spec's
+/// `sweep.force`: the stability and run-length refusals are skipped, and the directory's
+/// `spec.toml` (what SLURM jobs run) says so too.
+pub fn load_plan_forced(spec: &Path, force: bool) -> Result<plan::Plan, SweepError> {
+    let mut s = spec::Spec::load(spec)?;
+    s.file.sweep.force |= force;
+    plan::Plan::new(s)
 }
 
 /// The sweep directory: `out`, else the spec's `sweep.out`, else `out/sweeps/<spec stem>`.

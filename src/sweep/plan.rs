@@ -95,6 +95,9 @@ impl Plan {
         let mut tasks = Vec::new();
         let obs = &spec.file.observables;
         let mut bead_max = 0usize;
+        // The run lengths of every task, for the refusal of a sweep too long in total.
+        let mut total_steps = 0.0f64;
+        let mut total_wall = 0.0f64;
         for b in obs
             .peak_times
             .iter()
@@ -133,6 +136,16 @@ impl Plan {
                                 InvalidValue::new("integrator.dt", r.settings.dt, m.to_string());
                             errors.push(blame(&e, index, &values));
                         }
+                        let l = crate::preflight::estimate_length(&r);
+                        total_steps += l.steps.unwrap_or(0.0);
+                        total_wall += l.min_wall_seconds();
+                        if let Some(m) =
+                            crate::preflight::PreflightError::too_long(&l, r.settings.dt)
+                        {
+                            let e =
+                                InvalidValue::new("integrator.dt", r.settings.dt, m.to_string());
+                            errors.push(blame(&e, index, &values));
+                        }
                     }
                     if bead_max > r.chain.len() {
                         let e = InvalidValue::new(
@@ -151,6 +164,20 @@ impl Plan {
                 config,
                 hash,
             });
+        }
+        use crate::preflight::{human_seconds, MAX_STEPS, MAX_WALL_SECONDS};
+        if errors.is_empty()
+            && !spec.file.sweep.force
+            && (!(total_steps <= MAX_STEPS) || !(total_wall <= MAX_WALL_SECONDS))
+        {
+            errors.push(format!(
+                "the {} tasks together would take about {total_steps:.2e} steps, at least {} of CPU time at {:.0e} particle-steps/s; \
+                 refused above {MAX_STEPS:.0e} steps or a day in total; use fewer tasks or larger steps, \
+                 or set `force = true` in [sweep] (or pass --force) to run anyway",
+                tasks.len(),
+                human_seconds(total_wall),
+                crate::preflight::FASTEST_RATE
+            ));
         }
         if !errors.is_empty() {
             let mut seen = std::collections::HashSet::new();

@@ -193,7 +193,14 @@ pub fn script(
     }
     s += ")\n";
     s += "echo \"granchain sweep: array index $SLURM_ARRAY_TASK_ID on $(hostname): tasks ${CHUNKS[$SLURM_ARRAY_TASK_ID]}\"\n";
-    s += "exec \"$GRANCHAIN\" sweep run \"$DIR/spec.toml\" --out \"$DIR\" --jobs 1 --task \"${CHUNKS[$SLURM_ARRAY_TASK_ID]}\"\n";
+    // A submission forced past the run-length or stability refusals runs forced too, even when
+    // the directory's spec.toml was written before without `force`.
+    let force = if plan.spec.file.sweep.force {
+        " --force"
+    } else {
+        ""
+    };
+    s += &format!("exec \"$GRANCHAIN\" sweep run \"$DIR/spec.toml\" --out \"$DIR\" --jobs 1{force} --task \"${{CHUNKS[$SLURM_ARRAY_TASK_ID]}}\"\n");
     s
 }
 

@@ -9,7 +9,7 @@
 //! [sweep]
 //! combine = "product"                     # or "zip" (all axes the same length)
 //! out = "out/sweeps/gamma-scan"           # default out/sweeps/<spec file stem>
-//! force = false                           # run even above the stability limit (as `run --force`)
+//! force = false                           # run even above the stability limit or the run-length limits (as `run --force`)
 //!
 //! [[axis]]
 //! key = "chain.gamma"
@@ -74,7 +74,8 @@ pub struct SweepSection {
     /// Output directory (default `out/sweeps/<spec file stem>`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub out: Option<PathBuf>,
-    /// Run even above the stability limit (as `run --force`).
+    /// Run even above the stability limit, or tasks above 1e11 steps or a day, or a sweep
+    /// above those in total (as `run --force`; `sweep run --force` sets it).
     #[serde(default)]
     pub force: bool,
 }
