@@ -14,36 +14,118 @@ use serde::Serialize;
 use std::io::Write;
 use std::path::Path;
 
-/// Write `bytes` to `path` atomically (temporary file + rename).
+/// Write `bytes` to `path` atomically (temporary file + rename). A failure (a full disk)
+/// says how many bytes the file needed; the file under its final name is then unchanged.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    write_atomic_with(path, |w| w.write_all(bytes))
+    write_atomic_with(path, |w| w.write_all(bytes)).map_err(|e| {
+        std::io::Error::new(
+            e.kind(),
+            format!("{e}; the file needs {} bytes", bytes.len()),
+        )
+    })
 }
 
 /// Write to `path` atomically, streaming: `fill` writes into a buffered temporary file that is
 /// synced and renamed only when `fill` succeeds. Large results (a million-bead peak table)
-/// are never held as one string in memory.
+/// are never held as one string in memory. On failure the temporary file is removed and the
+/// file under the final name is as it was (complete and old, or absent); the error says
+/// which step failed and how many bytes had been written.
 pub fn write_atomic_with(
     path: &Path,
     fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
+    let tmp = stage(path, fill)?;
+    commit(&tmp, path)
+}
+
+/// Counts the bytes that pass, for the messages of a failed write.
+struct Counting<W: Write> {
+    inner: W,
+    bytes: u64,
+}
+
+impl<W: Write> Write for Counting<W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.inner.write(buf)?;
+        self.bytes += n as u64;
+        Ok(n)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush()
+    }
+}
+
+fn temporary_path(path: &Path) -> std::path::PathBuf {
     let dir = path
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
-    std::fs::create_dir_all(dir)?;
     let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
-    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    let result = (|| {
-        let mut w = std::io::BufWriter::with_capacity(1 << 16, std::fs::File::create(&tmp)?);
-        fill(&mut w)?;
-        let f = w.into_inner().map_err(|e| e.into_error())?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
+    dir.join(format!(".{name}.tmp{}", std::process::id()))
+}
+
+/// Write and sync the content of `path` to a temporary file next to it; returns the
+/// temporary path, for [`commit`]. On failure nothing is left behind.
+fn stage(
+    path: &Path,
+    fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> std::io::Result<std::path::PathBuf> {
+    use std::io::Error;
+    let tmp = temporary_path(path);
+    let dir = tmp.parent().expect("a temporary path has a directory");
+    std::fs::create_dir_all(dir)
+        .map_err(|e| Error::new(e.kind(), format!("creating {}: {e}", dir.display())))?;
+    let file = std::fs::File::create(&tmp).map_err(|e| {
+        Error::new(
+            e.kind(),
+            format!("creating the temporary file {}: {e}", tmp.display()),
+        )
+    })?;
+    // The buffer sits above the counter, so the count is what reached the file system.
+    let mut w = std::io::BufWriter::with_capacity(
+        1 << 16,
+        Counting {
+            inner: file,
+            bytes: 0,
+        },
+    );
+    let result = fill(&mut w)
+        .and_then(|_| w.flush())
+        .map_err(|e| {
+            Error::new(
+                e.kind(),
+                format!("{e} after writing {} bytes", w.get_ref().bytes),
+            )
+        })
+        .and_then(|_| {
+            let c = w.get_ref();
+            c.inner
+                .sync_all()
+                .map_err(|e| Error::new(e.kind(), format!("{e} while syncing {} bytes", c.bytes)))
+        });
+    drop(w);
+    if let Err(e) = result {
         let _ = std::fs::remove_file(&tmp);
+        return Err(e);
     }
-    result
+    Ok(tmp)
+}
+
+/// Move a staged file to its final name (atomic on one file system), then sync the
+/// directory so the new name survives a crash.
+fn commit(tmp: &Path, path: &Path) -> std::io::Result<()> {
+    if let Err(e) = std::fs::rename(tmp, path) {
+        let _ = std::fs::remove_file(tmp);
+        return Err(std::io::Error::new(
+            e.kind(),
+            format!("renaming {} to its final name: {e}", tmp.display()),
+        ));
+    }
+    if let Some(dir) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        // Some file systems cannot sync a directory; the rename has happened either way.
+        let _ = std::fs::File::open(dir).and_then(|d| d.sync_all());
+    }
+    Ok(())
 }
 
 /// Stream rows as CSV with the given header into `w`.
@@ -123,7 +205,10 @@ pub fn write_summary_json(
     w.write_all(b"\n")
 }
 
-/// Write every result file of a run into `dir`; returns the names written.
+/// Write every result file of a run into `dir`; returns the names written. Every file is
+/// staged (written and synced under a temporary name) before any is renamed, `summary.json`
+/// last: a failure while writing (a full disk) leaves the directory exactly as it was, each
+/// earlier result complete and old, and the error names the file.
 pub fn write_run(
     dir: &Path,
     config: &Config,
@@ -131,25 +216,46 @@ pub fn write_run(
     out: &RunOutput,
 ) -> std::io::Result<Vec<String>> {
     // Streamed into their files: at a million beads the texts would be hundreds of MB.
-    let mut written = Vec::new();
-    let mut put = |name: &str,
-                   fill: &mut dyn FnMut(&mut dyn Write) -> std::io::Result<()>|
-     -> std::io::Result<()> {
-        write_atomic_with(&dir.join(name), fill)?;
-        written.push(name.to_string());
-        Ok(())
+    let mut staged: Vec<(std::path::PathBuf, String)> = Vec::new();
+    let named = |name: &str, e: std::io::Error| {
+        std::io::Error::new(e.kind(), format!("{}: {e}", dir.join(name).display()))
     };
-    for o in out.observers() {
-        if let Some(name) = o.file_name() {
-            put(name, &mut |w| o.write(w))?;
+    let result = (|| -> std::io::Result<()> {
+        let mut put = |name: &str,
+                       fill: &mut dyn FnMut(&mut dyn Write) -> std::io::Result<()>|
+         -> std::io::Result<()> {
+            let tmp = stage(&dir.join(name), fill).map_err(|e| named(name, e))?;
+            staged.push((tmp, name.to_string()));
+            Ok(())
+        };
+        for o in out.observers() {
+            if let Some(name) = o.file_name() {
+                put(name, &mut |w| o.write(w))?;
+            }
         }
+        put("config.toml", &mut |w| {
+            w.write_all(config.to_toml().as_bytes())
+        })?;
+        // summary.json last: its presence marks a complete result directory.
+        put("summary.json", &mut |w| {
+            write_summary_json(w, config, method, out)
+        })
+    })();
+    if let Err(e) = result {
+        for (tmp, _) in &staged {
+            let _ = std::fs::remove_file(tmp);
+        }
+        return Err(e);
     }
-    put("config.toml", &mut |w| {
-        w.write_all(config.to_toml().as_bytes())
-    })?;
-    // summary.json last: its presence marks a complete result directory.
-    put("summary.json", &mut |w| {
-        write_summary_json(w, config, method, out)
-    })?;
+    let mut written = Vec::new();
+    for (i, (tmp, name)) in staged.iter().enumerate() {
+        if let Err(e) = commit(tmp, &dir.join(name)) {
+            for (t, _) in &staged[i + 1..] {
+                let _ = std::fs::remove_file(t);
+            }
+            return Err(named(name, e));
+        }
+        written.push(name.clone());
+    }
     Ok(written)
 }

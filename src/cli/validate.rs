@@ -50,7 +50,12 @@ impl ValidateArgs {
 /// `granchain validate`: run, print, write the reports; exit 1 when a check fails.
 pub fn cmd_validate(args: ValidateArgs) -> Result<(), Failure> {
     let opts = args.options();
-    let r = run_suite(&opts, &crate::progress::Silent).map_err(Failure::input)?;
+    // A reference that cannot be written (`--bless` on a full disk) is a failure of the run
+    // (exit 1); every other error of the suite is bad input.
+    let r = run_suite(&opts, &crate::progress::Silent).map_err(|e| match e {
+        crate::validation::ValidationError::Write { .. } => Failure::run(e),
+        e => Failure::input(e),
+    })?;
     if crate::run::INTERRUPTED.load(std::sync::atomic::Ordering::Relaxed) {
         // Interrupted runs are failed rows; a report of them would look like a failed
         // validation, so nothing is written.

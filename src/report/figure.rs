@@ -212,7 +212,13 @@ impl Figure {
             self.render(&root)?;
             root.present().map_err(|e| e.to_string())
         })();
-        let moved = drawn
+        // Synced before the rename, as every other result file (crate::output).
+        let synced = drawn.and_then(|_| {
+            std::fs::File::open(&tmp)
+                .and_then(|f| f.sync_all())
+                .map_err(|e| e.to_string())
+        });
+        let moved = synced
             .and_then(|_| std::fs::rename(&tmp, dir.join(&png_name)).map_err(|e| e.to_string()));
         if let Err(e) = moved {
             let _ = std::fs::remove_file(&tmp);

@@ -101,15 +101,32 @@ pub fn run_tasks(
         threads: jobs,
         label: "sweep",
     };
+    // Once a result cannot be written (a full disk), no further task is started: its work
+    // would be lost the same way. The tasks not started are listed as not written.
+    let write_failed = std::sync::atomic::AtomicBool::new(false);
     let finished = crate::jobs::run(&pending, options, progress, |t| {
+        if write_failed.load(Ordering::SeqCst) {
+            log.lock().unwrap().1.push((
+                t.index,
+                "not started: an earlier result could not be written".into(),
+            ));
+            return;
+        }
         let r = run_one(plan, t, &worker);
         let mut g = log.lock().unwrap();
         match r {
             None => g.1.push((t.index, "interrupted".into())),
             Some(res) => {
                 let text = serde_json::to_string_pretty(&res).unwrap() + "\n";
-                match crate::output::write_atomic(&dir::task_path(dir, t.index), text.as_bytes()) {
-                    Err(e) => g.1.push((t.index, format!("cannot write the result: {e}"))),
+                let path = dir::task_path(dir, t.index);
+                match crate::output::write_atomic(&path, text.as_bytes()) {
+                    Err(e) => {
+                        write_failed.store(true, Ordering::SeqCst);
+                        g.1.push((
+                            t.index,
+                            format!("cannot write the result {}: {e}", path.display()),
+                        ))
+                    }
                     Ok(()) => {
                         g.2 += res.wall_seconds;
                         g.3 += 1;

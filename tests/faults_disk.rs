@@ -1,0 +1,292 @@
+//! A full disk, for real: a small tmpfs mounted for the test. Every writer fails with exit 1,
+//! a message naming the file and the bytes, and leaves every file under its final name
+//! complete (old or new, never partial) and no temporary file behind; a sweep re-run after
+//! space is freed runs only the tasks without a result and collects the same bytes as a run
+//! that never saw a full disk.
+//!
+//! Mounting needs root (CI runs as root). Where it is not allowed the tests are skipped with a
+//! message, unless `GRANCHAIN_REQUIRE_TMPFS` or `CI` is set (.ci/run sets the first): then the
+//! skip is a failure.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn granchain() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_granchain"))
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+/// A tmpfs mounted on a temporary directory, unmounted on drop.
+struct Tmpfs {
+    dir: tempfile::TempDir,
+}
+
+impl Tmpfs {
+    /// `None` (after printing why) where mounting is not allowed and not required.
+    fn mount(test: &str, size: &str) -> Option<Tmpfs> {
+        let dir = tempfile::tempdir().unwrap();
+        let o = Command::new("mount")
+            .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"])
+            .arg(dir.path())
+            .output();
+        match o {
+            Ok(o) if o.status.success() => Some(Tmpfs { dir }),
+            other => {
+                let why = match other {
+                    Ok(o) => text(&o).trim().to_string(),
+                    Err(e) => e.to_string(),
+                };
+                let required = std::env::var_os("GRANCHAIN_REQUIRE_TMPFS").is_some()
+                    || std::env::var_os("CI").is_some();
+                assert!(
+                    !required,
+                    "{test}: a tmpfs is required here (GRANCHAIN_REQUIRE_TMPFS or CI is set) but mounting failed: {why}"
+                );
+                eprintln!(
+                    "SKIPPED {test}: cannot mount a tmpfs ({why}); run the tests as root to test a full disk"
+                );
+                None
+            }
+        }
+    }
+
+    fn path(&self) -> &Path {
+        self.dir.path()
+    }
+
+    fn resize(&self, size: &str) {
+        let st = Command::new("mount")
+            .args(["-o", &format!("remount,size={size}")])
+            .arg(self.path())
+            .status()
+            .unwrap();
+        assert!(st.success(), "remount to {size}");
+    }
+
+    /// Fill the free space with a file; returns its path (remove it to free the space).
+    fn fill(&self) -> PathBuf {
+        use std::io::Write;
+        let p = self.path().join("filler");
+        let mut f = std::fs::File::create(&p).unwrap();
+        let block = vec![0u8; 4096];
+        while f.write_all(&block).is_ok() {}
+        let _ = f.sync_all();
+        p
+    }
+}
+
+impl Drop for Tmpfs {
+    fn drop(&mut self) {
+        let _ = Command::new("umount").arg(self.dir.path()).status();
+    }
+}
+
+/// Every entry of `dir` (temporary dot-files included) with its bytes.
+fn contents(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    let Ok(rd) = std::fs::read_dir(dir) else {
+        return BTreeMap::new();
+    };
+    rd.map(|e| e.unwrap())
+        .filter(|e| e.file_type().unwrap().is_file())
+        .map(|e| {
+            (
+                e.file_name().into_string().unwrap(),
+                std::fs::read(e.path()).unwrap(),
+            )
+        })
+        .collect()
+}
+
+/// A 200-bead run with a velocity series every microsecond to bead 150: about 1.3 MB of
+/// results, five times a 256 KiB disk.
+const RUN: &str = "[chain]\nbeads = 200\n[stop]\npeak_passed_bead = 150\n[observe]\n\
+    series_beads = [1, 2, 3, 4]\nseries_interval = 1e-6\nsnapshot_beads = [50, 100]\n";
+
+fn run(cfg: &Path, out: &Path, extra: &[&str]) -> Output {
+    granchain()
+        .args(["run", cfg.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
+fn assert_disk_full_message(o: &Output, path_part: &str) {
+    let e = text(o);
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "a full disk is a run failure: {e}"
+    );
+    assert!(e.contains("No space left on device"), "{e}");
+    assert!(e.contains(path_part), "the message names {path_part}: {e}");
+    assert!(e.contains("bytes"), "the message says how many bytes: {e}");
+    assert!(!e.contains("panicked"), "{e}");
+}
+
+#[test]
+fn run_results_on_a_full_disk_are_complete_old_or_complete_new() {
+    let Some(fs) = Tmpfs::mount(
+        "run_results_on_a_full_disk_are_complete_old_or_complete_new",
+        "256k",
+    ) else {
+        return;
+    };
+    let work = tempfile::tempdir().unwrap();
+    let cfg = work.path().join("c.toml");
+    std::fs::write(&cfg, RUN).unwrap();
+
+    // A new directory: the results do not fit; nothing is left under any name.
+    let new = fs.path().join("new");
+    let o = run(&cfg, &new, &[]);
+    assert_disk_full_message(&o, &new.display().to_string());
+    assert!(
+        contents(&new).is_empty(),
+        "a failed write leaves no file, not even a temporary one: {:?}",
+        contents(&new).keys().collect::<Vec<_>>()
+    );
+
+    // Complete and old: a finished run, then --overwrite with another gamma on a full disk.
+    fs.resize("16m");
+    let _ = std::fs::remove_dir_all(&new);
+    let old_dir = fs.path().join("old");
+    let o = run(&cfg, &old_dir, &[]);
+    assert!(o.status.success(), "{}", text(&o));
+    let old = contents(&old_dir);
+    assert!(old.contains_key("summary.json") && old.contains_key("series.csv"));
+    let filler = fs.fill();
+    let o = run(&cfg, &old_dir, &["--overwrite", "--set", "chain.gamma=0.6"]);
+    assert_disk_full_message(&o, &old_dir.display().to_string());
+    assert_eq!(
+        contents(&old_dir),
+        old,
+        "after a failed overwrite every file is the complete old one, and no temporary is left"
+    );
+
+    // Complete and new once there is space again.
+    std::fs::remove_file(filler).unwrap();
+    let o = run(&cfg, &old_dir, &["--overwrite", "--set", "chain.gamma=0.6"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let now = contents(&old_dir);
+    assert_eq!(
+        now.keys().collect::<Vec<_>>(),
+        old.keys().collect::<Vec<_>>()
+    );
+    assert_ne!(
+        now["peaks.csv"], old["peaks.csv"],
+        "gamma 0.6 has other peaks"
+    );
+}
+
+/// A sweep of `n` small tasks (gamma axis on an 80-bead chain, a few ms each).
+fn spec(dir: &Path, n: usize) -> PathBuf {
+    let p = dir.join("spec.toml");
+    std::fs::write(
+        &p,
+        format!(
+            "[base]\ninline = {{ chain = {{ beads = 80 }}, integrator = {{ dt = 5e-8 }}, stop = {{ peak_passed_bead = 70 }} }}\n\
+             [[axis]]\nkey = \"chain.gamma\"\nstart = 0.2\nstep = 0.02\nstop = {}\n\
+             [observables]\npeak_times = [60]\nmax_velocities = [11, 61]\nattenuation = [[11, 61]]\n",
+            0.2 + 0.02 * (n as f64 - 1.0)
+        ),
+    )
+    .unwrap();
+    p
+}
+
+fn sweep(args: &[&str]) -> Output {
+    granchain().arg("sweep").args(args).output().unwrap()
+}
+
+#[test]
+fn sweep_on_a_full_disk_resumes_without_running_a_task_twice() {
+    let Some(fs) = Tmpfs::mount(
+        "sweep_on_a_full_disk_resumes_without_running_a_task_twice",
+        "64k",
+    ) else {
+        return;
+    };
+    let n = 30;
+    let work = tempfile::tempdir().unwrap();
+    let spec = spec(work.path(), n);
+    let s = spec.to_str().unwrap();
+    let reference = work.path().join("reference");
+    let o = sweep(&[
+        "run",
+        s,
+        "--out",
+        reference.to_str().unwrap(),
+        "--jobs",
+        "1",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+
+    // 64 KiB hold the manifest and some of the 30 task files (a page each), not all.
+    let dir = fs.path().join("sweep");
+    let d = dir.to_str().unwrap();
+    let o = sweep(&["run", s, "--out", d, "--jobs", "2"]);
+    assert_disk_full_message(&o, "tasks/000");
+    let tasks = dir.join("tasks");
+    let before = contents(&tasks);
+    assert!(
+        !before.is_empty() && before.len() < n,
+        "the premise: the disk filled part-way through the sweep ({} of {n} results written)",
+        before.len()
+    );
+    assert!(
+        before.keys().all(|k| !k.starts_with('.')),
+        "no temporary file is left: {:?}",
+        before.keys().collect::<Vec<_>>()
+    );
+    for (name, bytes) in &before {
+        let v: serde_json::Value = serde_json::from_slice(bytes)
+            .unwrap_or_else(|e| panic!("{name} is not a complete result: {e}"));
+        assert_eq!(v["ok"], true, "{name}");
+    }
+
+    // Space freed: the re-run runs exactly the tasks without a result.
+    fs.resize("16m");
+    let o = sweep(&["run", s, "--out", d, "--jobs", "2"]);
+    let out = text(&o);
+    assert!(o.status.success(), "{out}");
+    let k = before.len();
+    assert!(
+        out.contains(&format!("ran {}, skipped {k} already done", n - k)),
+        "{out}"
+    );
+    let after = contents(&tasks);
+    assert_eq!(after.len(), n);
+    for (name, bytes) in &before {
+        assert_eq!(&after[name], bytes, "{name} was run again");
+    }
+    for f in ["sweep.csv", "sweep.npy"] {
+        assert_eq!(
+            std::fs::read(dir.join(f)).unwrap(),
+            std::fs::read(reference.join(f)).unwrap(),
+            "{f} differs from the sweep that never saw a full disk"
+        );
+    }
+
+    // Collecting on a full disk: exit 1 naming the table, the old table complete.
+    let csv = std::fs::read(dir.join("sweep.csv")).unwrap();
+    std::fs::remove_file(dir.join("sweep.npy")).unwrap();
+    let filler = fs.fill();
+    let o = sweep(&["collect", d]);
+    assert_disk_full_message(&o, "sweep.");
+    assert_eq!(std::fs::read(dir.join("sweep.csv")).unwrap(), csv);
+    assert!(contents(&dir).keys().all(|k| !k.starts_with('.')));
+    std::fs::remove_file(filler).unwrap();
+    let o = sweep(&["collect", d]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(
+        std::fs::read(dir.join("sweep.npy")).unwrap(),
+        std::fs::read(reference.join("sweep.npy")).unwrap()
+    );
+}
