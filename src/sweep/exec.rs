@@ -1,7 +1,11 @@
 //! Running tasks: in parallel ([`crate::jobs`]), each result written atomically as it
 //! completes, tasks already done skipped (so an interrupted sweep resumes where it stopped and
-//! no finished task runs twice).
+//! no finished task runs twice). Each task is claimed first ([`claim`]), so several processes
+//! may run one sweep directory at once: a task claimed by a live worker is left to it (and
+//! waited for: every worker returns only when each of its tasks has a result or failed
+//! here), one claimed by a dead worker is taken over.
 
+use super::claim;
 use super::dir::{self, TaskResult};
 use super::plan::{Plan, Task};
 use super::SweepError;
@@ -77,6 +81,11 @@ pub fn run_tasks(
     progress: &dyn Progress,
 ) -> Result<Outcome, SweepError> {
     dir::prepare(plan, dir)?;
+    let tasks_dir = dir.join("tasks");
+    std::fs::create_dir_all(&tasks_dir).map_err(|e| SweepError::Write {
+        path: tasks_dir.clone(),
+        message: e.to_string(),
+    })?;
     let wall = Instant::now();
     let all: Vec<usize> = (0..plan.tasks.len()).collect();
     let selected = selection.unwrap_or(&all);
@@ -95,8 +104,20 @@ pub fn run_tasks(
     let abort_after: Option<usize> = std::env::var("GRANCHAIN_TEST_ABORT_AFTER")
         .ok()
         .and_then(|s| s.parse().ok());
+    // Test hook: a line `TASK PID` appended here after each result is written, so a test can
+    // count how often each task was completed across processes.
+    let done_log = std::env::var_os("GRANCHAIN_TEST_DONE_LOG");
     let written = AtomicUsize::new(0);
-    let log = Mutex::new((Vec::new(), Vec::new(), 0.0f64, 0usize));
+    // (run failed, not written, task seconds, ran, done by another worker, claimed by another)
+    type Log = (
+        Vec<usize>,
+        Vec<(usize, String)>,
+        f64,
+        usize,
+        usize,
+        Vec<usize>,
+    );
+    let log: Mutex<Log> = Mutex::new((Vec::new(), Vec::new(), 0.0, 0, 0, Vec::new()));
     let options = crate::jobs::Options {
         threads: jobs,
         label: "sweep",
@@ -104,56 +125,113 @@ pub fn run_tasks(
     // Once a result cannot be written (a full disk), no further task is started: its work
     // would be lost the same way. The tasks not started are listed as not written.
     let write_failed = std::sync::atomic::AtomicBool::new(false);
-    let finished = crate::jobs::run(&pending, options, progress, |t| {
-        if write_failed.load(Ordering::SeqCst) {
-            log.lock().unwrap().1.push((
-                t.index,
-                "not started: an earlier result could not be written".into(),
-            ));
-            return;
-        }
-        let r = run_one(plan, t, &worker);
-        let mut g = log.lock().unwrap();
-        match r {
-            None => g.1.push((t.index, "interrupted".into())),
-            Some(res) => {
-                let text = serde_json::to_string_pretty(&res).unwrap() + "\n";
-                let path = dir::task_path(dir, t.index);
-                match crate::output::write_atomic(&path, text.as_bytes()) {
-                    Err(e) => {
-                        write_failed.store(true, Ordering::SeqCst);
-                        g.1.push((
-                            t.index,
-                            format!("cannot write the result {}: {e}", path.display()),
-                        ))
-                    }
-                    Ok(()) => {
-                        g.2 += res.wall_seconds;
-                        g.3 += 1;
-                        if !res.ok {
-                            g.0.push(t.index);
+    let heartbeat = claim::Heartbeat::start();
+    let mut round: Vec<&Task> = pending;
+    loop {
+        let finished = crate::jobs::run(&round, options, progress, |t| {
+            if write_failed.load(Ordering::SeqCst) {
+                log.lock().unwrap().1.push((
+                    t.index,
+                    "not started: an earlier result could not be written".into(),
+                ));
+                return;
+            }
+            let done = || dir::read_result(dir, t.index, &t.hash, cols).is_some();
+            if done() {
+                log.lock().unwrap().4 += 1;
+                return;
+            }
+            match claim::try_claim(dir, t.index) {
+                Err(e) => {
+                    let p = claim::claim_path(dir, t.index);
+                    log.lock().unwrap().1.push((
+                        t.index,
+                        format!("cannot claim the task {}: {e}", p.display()),
+                    ));
+                    return;
+                }
+                Ok(claim::Claimed::Other(_)) => {
+                    log.lock().unwrap().5.push(t.index);
+                    return;
+                }
+                Ok(claim::Claimed::Mine) => {}
+            }
+            // Finished by another worker between the look above and the claim.
+            if done() {
+                claim::release(dir, t.index);
+                log.lock().unwrap().4 += 1;
+                return;
+            }
+            let claim_file = claim::claim_path(dir, t.index);
+            heartbeat.hold(claim_file.clone());
+            let r = run_one(plan, t, &worker);
+            let mut g = log.lock().unwrap();
+            match r {
+                None => g.1.push((t.index, "interrupted".into())),
+                Some(res) => {
+                    let text = serde_json::to_string_pretty(&res).unwrap() + "\n";
+                    let path = dir::task_path(dir, t.index);
+                    match crate::output::write_atomic(&path, text.as_bytes()) {
+                        Err(e) => {
+                            write_failed.store(true, Ordering::SeqCst);
+                            g.1.push((
+                                t.index,
+                                format!("cannot write the result {}: {e}", path.display()),
+                            ))
                         }
-                        let n = written.fetch_add(1, Ordering::SeqCst) + 1;
-                        if abort_after.is_some_and(|k| n >= k) {
-                            // Test hook: simulate a crash right after the k-th result.
-                            eprintln!("GRANCHAIN_TEST_ABORT_AFTER: aborting after {n} task(s)");
-                            std::process::abort();
+                        Ok(()) => {
+                            if let Some(p) = &done_log {
+                                use std::io::Write;
+                                if let Ok(mut f) = std::fs::OpenOptions::new()
+                                    .append(true)
+                                    .create(true)
+                                    .open(p)
+                                {
+                                    let _ = writeln!(f, "{} {}", t.index, std::process::id());
+                                }
+                            }
+                            g.2 += res.wall_seconds;
+                            g.3 += 1;
+                            if !res.ok {
+                                g.0.push(t.index);
+                            }
+                            let n = written.fetch_add(1, Ordering::SeqCst) + 1;
+                            if abort_after.is_some_and(|k| n >= k) {
+                                // Test hook: simulate a crash right after the k-th result.
+                                eprintln!("GRANCHAIN_TEST_ABORT_AFTER: aborting after {n} task(s)");
+                                std::process::abort();
+                            }
                         }
                     }
                 }
             }
-        }
-    })?;
-    {
-        // Tasks not started because of Ctrl-C.
+            drop(g);
+            heartbeat.drop_claim(&claim_file);
+            claim::release(dir, t.index);
+        })?;
         let mut g = log.lock().unwrap();
-        for (t, r) in pending.iter().zip(&finished.results) {
+        // Tasks not started because of Ctrl-C.
+        for (t, r) in round.iter().zip(&finished.results) {
             if r.is_none() {
                 g.1.push((t.index, "interrupted".to_string()));
             }
         }
+        let others = std::mem::take(&mut g.5);
+        drop(g);
+        if others.is_empty()
+            || write_failed.load(Ordering::SeqCst)
+            || crate::run::INTERRUPTED.load(Ordering::Relaxed)
+        {
+            break;
+        }
+        // Tasks another live worker is running: wait for their results, or for their
+        // claims to go stale (the worker died) and run them here.
+        std::thread::sleep(std::time::Duration::from_millis(200));
+        round = others.iter().map(|&i| &plan.tasks[i]).collect();
     }
-    let (mut failed, mut not_written, secs, ran) = log.into_inner().unwrap();
+    drop(heartbeat);
+    let (mut failed, mut not_written, secs, ran, by_others, _) = log.into_inner().unwrap();
+    outcome.skipped += by_others;
     failed.sort_unstable();
     not_written.sort();
     outcome.run_failed = failed;

@@ -8,6 +8,7 @@
 //! [`plot`] draws a collected observable against an axis (`granchain report sweep`).
 //! The command line only parses flags and prints; everything here takes plain options.
 
+pub mod claim;
 pub mod collect;
 pub mod dir;
 pub mod exec;

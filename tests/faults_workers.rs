@@ -1,0 +1,169 @@
+//! Three `sweep run` processes on one sweep directory, two of them killed (SIGKILL) at random
+//! moments while they hold a task: every task is completed exactly once (a test hook logs each
+//! completion with its process), the dead workers' claims are taken over by the survivor, no
+//! claim is left behind, and the collected files equal a one-worker run byte for byte.
+
+use std::collections::BTreeMap;
+use std::os::unix::process::ExitStatusExt;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn granchain() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_granchain"))
+}
+
+/// 24 tasks on a 300-bead chain, tens of ms each: long enough that a kill lands inside one.
+fn spec(dir: &Path) -> PathBuf {
+    let p = dir.join("spec.toml");
+    std::fs::write(
+        &p,
+        "[base]\ninline = { chain = { beads = 300 }, integrator = { dt = 5e-8 }, stop = { peak_passed_bead = 250 } }\n\
+         [[axis]]\nkey = \"chain.gamma\"\nstart = 0.3\nstep = 0.05\nstop = 0.85\n\
+         [[axis]]\nkey = \"initial.striker_velocity\"\nvalues = [0.5, 2.0]\n\
+         [observables]\npeak_times = [200]\nmax_velocities = [21, 201]\nattenuation = [[21, 201]]\n",
+    )
+    .unwrap();
+    p
+}
+
+/// The claims in the sweep directory: task file name -> its content (`host pid start`).
+fn claims(dir: &Path) -> BTreeMap<String, String> {
+    let Ok(rd) = std::fs::read_dir(dir.join("tasks")) else {
+        return BTreeMap::new();
+    };
+    rd.filter_map(|e| e.ok())
+        .map(|e| e.file_name().into_string().unwrap())
+        .filter(|n| n.ends_with(".claim"))
+        .filter_map(|n| {
+            let t = std::fs::read_to_string(dir.join("tasks").join(&n)).ok()?;
+            Some((n, t))
+        })
+        .collect()
+}
+
+fn holds_claim(dir: &Path, pid: u32) -> bool {
+    claims(dir)
+        .values()
+        .any(|c| c.split_whitespace().nth(1) == Some(&pid.to_string()))
+}
+
+#[test]
+fn three_workers_with_kills_complete_each_task_once() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = spec(tmp.path());
+    let s = spec.to_str().unwrap();
+    let n = 24;
+
+    let reference = tmp.path().join("reference");
+    let t0 = Instant::now();
+    let o = granchain()
+        .args(["sweep", "run", s, "--out", reference.to_str().unwrap()])
+        .args(["--jobs", "1"])
+        .output()
+        .unwrap();
+    let single = t0.elapsed();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+
+    let dir = tmp.path().join("shared");
+    let done_log = tmp.path().join("done.log");
+    let spawn = || -> Child {
+        granchain()
+            .args([
+                "sweep",
+                "run",
+                s,
+                "--out",
+                dir.to_str().unwrap(),
+                "--jobs",
+                "1",
+            ])
+            .env("GRANCHAIN_TEST_DONE_LOG", &done_log)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    let mut workers: Vec<Child> = (0..3).map(|_| spawn()).collect();
+
+    // Kill workers 0 and 1 at seeded random moments within the first half of what one worker
+    // alone needs (three share the work), each only while it holds a claim.
+    let seed = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .unwrap()
+        .as_nanos() as u64
+        | 1;
+    let mut rng = seed;
+    let mut next = || {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        (rng >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let start = Instant::now();
+    let mut orphaned = 0;
+    for (k, w) in workers.iter_mut().take(2).enumerate() {
+        let at = single.mul_f64(0.05 + 0.25 * next() + 0.1 * k as f64);
+        std::thread::sleep(at.saturating_sub(start.elapsed()));
+        let pid = w.id();
+        let deadline = Instant::now() + Duration::from_secs(20);
+        while !holds_claim(&dir, pid) {
+            assert!(
+                w.try_wait().unwrap().is_none(),
+                "seed {seed}: worker {k} ended before it could be killed: the test's premise failed"
+            );
+            assert!(
+                Instant::now() < deadline,
+                "seed {seed}: worker {k} never held a claim"
+            );
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        w.kill().unwrap();
+        let st = w.wait().unwrap();
+        assert_eq!(
+            st.signal(),
+            Some(9),
+            "seed {seed}: worker {k} must die of the kill, not end by itself ({st})"
+        );
+        if holds_claim(&dir, pid) {
+            orphaned += 1;
+        }
+        eprintln!(
+            "seed {seed}: killed worker {k} (pid {pid}) at {:?}",
+            start.elapsed()
+        );
+    }
+    assert!(
+        orphaned > 0,
+        "seed {seed}: no kill left a claim of a dead worker, so no take-over was tested"
+    );
+
+    let survivor = workers.pop().unwrap().wait_with_output().unwrap();
+    let out = String::from_utf8_lossy(&survivor.stdout).into_owned()
+        + &String::from_utf8_lossy(&survivor.stderr);
+    assert!(survivor.status.success(), "seed {seed}: {out}");
+
+    // Each task completed exactly once, by whichever worker.
+    let log = std::fs::read_to_string(&done_log).unwrap();
+    let mut count = vec![0; n];
+    for l in log.lines() {
+        let t: usize = l.split_whitespace().next().unwrap().parse().unwrap();
+        count[t] += 1;
+    }
+    assert!(
+        count.iter().all(|&c| c == 1),
+        "seed {seed}: completions per task {count:?}\n{log}"
+    );
+    assert!(
+        claims(&dir).is_empty(),
+        "seed {seed}: claims left behind: {:?}",
+        claims(&dir)
+    );
+    for f in ["sweep.csv", "sweep.npy"] {
+        assert_eq!(
+            std::fs::read(dir.join(f)).unwrap(),
+            std::fs::read(reference.join(f)).unwrap(),
+            "seed {seed}: {f} differs from the one-worker run"
+        );
+    }
+}
