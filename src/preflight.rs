@@ -53,8 +53,9 @@ impl RunLength {
 
     /// Whether the run is above [`MAX_STEPS`] or [`MAX_WALL_SECONDS`].
     pub fn too_long(&self) -> bool {
-        self.steps.is_some_and(|s| !(s <= MAX_STEPS))
-            || !(self.min_wall_seconds() <= MAX_WALL_SECONDS)
+        self.steps.is_some_and(|s| s.is_nan() || s > MAX_STEPS)
+            || self.min_wall_seconds().is_nan()
+            || self.min_wall_seconds() > MAX_WALL_SECONDS
     }
 }
 

@@ -297,8 +297,20 @@ fn killed_run_leaves_no_partial_file() {
         if have.iter().any(|n| n == "summary.json") {
             assert_eq!(have, names, "seed {seed}: summary.json without the rest");
         }
+        // The files are staged under temporary names (`.NAME.tmpPID`) and renamed only when
+        // all are written, so a kill inside the writing phase leaves temporaries and no final
+        // file (or, between two renames, some final files): both count as inside.
+        let staged = std::fs::read_dir(&out)
+            .map(|rd| {
+                rd.filter(|e| {
+                    let n = e.as_ref().unwrap().file_name().into_string().unwrap();
+                    n.starts_with('.') && n.contains(".tmp")
+                })
+                .count()
+            })
+            .unwrap_or(0);
         match have.len() {
-            0 => -1,
+            0 if staged == 0 => -1,
             n if n < names.len() => 0,
             _ => 1,
         }

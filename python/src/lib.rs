@@ -237,11 +237,8 @@ fn wait_for<T: Send>(
             });
             let mut stopped: Option<PyErr> = None;
             let mut shown = f64::NAN;
-            loop {
-                match rx.recv_timeout(POLL) {
-                    Err(RecvTimeoutError::Timeout) => {}
-                    _ => break,
-                }
+            // Until the worker says it is done (or is gone), wake every POLL for signals.
+            while let Err(RecvTimeoutError::Timeout) = rx.recv_timeout(POLL) {
                 let f = tracker.fraction();
                 let r = Python::attach(|py| -> PyResult<()> {
                     py.check_signals()?;

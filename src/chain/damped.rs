@@ -113,7 +113,7 @@ fn contact_power<L: Law>(
     d: f64,
     rate: f64,
 ) -> f64 {
-    if !(d > 0.0) {
+    if d.is_nan() || d <= 0.0 {
         return 0.0;
     }
     let f = damped_force(model, end, law, k, coeff, d, rate);

@@ -80,7 +80,7 @@ fn too_long(adv: &crate::study::advise::Advice) -> Option<String> {
     use crate::preflight::{self, human_seconds};
     let method = adv.method?;
     let steps = adv.dt.map(|dt| (adv.full_end_time / dt).ceil());
-    let over_steps = steps.is_some_and(|s| !(s <= preflight::MAX_STEPS));
+    let over_steps = steps.is_some_and(|s| s.is_nan() || s > preflight::MAX_STEPS);
     let over_time = adv.predicted_cpu_seconds > preflight::MAX_WALL_SECONDS;
     (over_steps || over_time).then(|| {
         format!(

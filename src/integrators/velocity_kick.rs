@@ -61,10 +61,10 @@ fn kick(chain: &Chain, x: &[f64], v: &mut [f64], tau: f64, s: &mut DampedScratch
         chain.accelerations_xv(x, v, &mut s.a1);
         evals += 1;
         let mut same = true;
-        for i in 0..v.len() {
-            let new = s.v_start[i] + half * (s.a0[i] + s.a1[i]);
-            same &= new == v[i];
-            v[i] = new;
+        for (((vi, &v0), &a0), &a1) in v.iter_mut().zip(&s.v_start).zip(&s.a0).zip(&s.a1) {
+            let new = v0 + half * (a0 + a1);
+            same &= new == *vi;
+            *vi = new;
         }
         if same {
             break;

@@ -169,7 +169,10 @@ impl Plan {
         use crate::preflight::{human_seconds, MAX_STEPS, MAX_WALL_SECONDS};
         if errors.is_empty()
             && !spec.file.sweep.force
-            && (!(total_steps <= MAX_STEPS) || !(total_wall <= MAX_WALL_SECONDS))
+            && (total_steps.is_nan()
+                || total_steps > MAX_STEPS
+                || total_wall.is_nan()
+                || total_wall > MAX_WALL_SECONDS)
         {
             errors.push(format!(
                 "the {} tasks together would take about {total_steps:.2e} steps, at least {} of CPU time at {:.0e} particle-steps/s; \

@@ -120,7 +120,7 @@ pub fn contact_force<L: super::Law>(
     d: f64,
     rate: f64,
 ) -> f64 {
-    if !(d > 0.0) {
+    if d.is_nan() || d <= 0.0 {
         // Open (or NaN: propagate it).
         return if d.is_nan() { d } else { 0.0 };
     }
