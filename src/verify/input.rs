@@ -44,32 +44,9 @@ pub struct Input {
     pub problems: Vec<String>,
 }
 
-/// Why an input could not be used.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum InputError {
-    /// Units other than SI or unknown.
-    #[error("{path}:{line}: units `{found}`: {}", if super::dump::KNOWN_UNITS.contains(&found.as_str()) { "verify reads SI only; run with `units si`" } else { "unknown units style; verify reads si" })]
-    Units {
-        /// The file.
-        path: String,
-        /// 1-based line.
-        line: usize,
-        /// The style.
-        found: String,
-    },
-    /// A line that matters but does not parse.
-    #[error("{path}:{line}: {what} (the line reads `{text}`)")]
-    Malformed {
-        /// The file.
-        path: String,
-        /// 1-based line.
-        line: usize,
-        /// What is wrong.
-        what: String,
-        /// The line.
-        text: String,
-    },
-}
+/// Why an input could not be used: the dump reader's errors ([`InputError::Units`],
+/// [`InputError::Malformed`]), so a units line or a bad line reads the same in either file.
+pub use super::dump::DumpError as InputError;
 
 fn number(s: Option<&&str>) -> Option<f64> {
     s.and_then(|s| s.parse::<f64>().ok())

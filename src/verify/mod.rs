@@ -31,7 +31,7 @@ use crate::observe::{Observe, Observer, Observers, StepView};
 use crate::run::Stop;
 use crate::state::State;
 use dump::{Dump, DumpError};
-use input::{Input, InputError};
+use input::Input;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -85,9 +85,6 @@ pub enum VerifyError {
     /// The dump is unreadable.
     #[error("{0}")]
     Dump(#[from] DumpError),
-    /// The input is unreadable.
-    #[error("{0}")]
-    Input(#[from] InputError),
     /// A value the verification needs is missing or out of range.
     #[error("{what}: {why}")]
     Setup {
