@@ -9,7 +9,9 @@
 //! from the states recorded in `slurm/submissions.json` when `--wait` saw the job end, and
 //! from what the index left behind: the status line its script writes to the log when
 //! granchain dies (killed by a signal, non-zero exit), slurmstepd's `*** ... CANCELLED ...`
-//! line, and the claim files of tasks started and never finished.
+//! line, and the claim files of tasks started and never finished. sacct shows an exit code
+//! above 128 less 128 (137, granchain killed by SIGKILL, reads `9:0`); the script's status
+//! line in the log says which of the two it was.
 
 use super::collect::{self, list};
 use super::dir;
@@ -108,22 +110,83 @@ pub enum SubmitError {
 }
 
 /// The final state of one array index, as SLURM gave it.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
 pub struct IndexState {
     /// `JobState` of scontrol or `State` of sacct: COMPLETED, FAILED, CANCELLED, TIMEOUT, ...
+    /// (sacct's `CANCELLED by UID` is kept as `CANCELLED`, the word scontrol gives).
     pub state: String,
     /// `ExitCode`, `code:signal` (the batch script's exit code, the signal that ended it).
     pub exit: String,
+    /// The state came from `sacct`, whose exit codes above 128 are shown less 128 (a script
+    /// that exits 137 reads `9:0`): such a code is ambiguous until the log says which it was.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub from_sacct: bool,
 }
 
+/// States an index does not leave again (anything else is still pending, running, or on its
+/// way to one of these).
+const FINAL_STATES: [&str; 9] = [
+    "BOOT_FAIL",
+    "CANCELLED",
+    "COMPLETED",
+    "DEADLINE",
+    "FAILED",
+    "NODE_FAIL",
+    "OUT_OF_MEMORY",
+    "PREEMPTED",
+    "TIMEOUT",
+];
+
 impl IndexState {
+    fn code_signal(&self) -> (i64, i64) {
+        let (code, signal) = self.exit.split_once(':').unwrap_or((&self.exit, "0"));
+        (code.parse().unwrap_or(0), signal.parse().unwrap_or(0))
+    }
+
+    /// Whether the index has ended (its state will not change).
+    pub fn is_final(&self) -> bool {
+        FINAL_STATES.contains(&self.state.split_whitespace().next().unwrap_or(""))
+    }
+
+    /// This state with the exit code that the job script's status line in the log (`granchain
+    /// (pid P) killed by signal S` or `exited with code C`) shows, where sacct's code could be
+    /// either of two (see [`IndexState::from_sacct`]) and the log's agrees with one of them.
+    pub fn resolved_by_log(&self, log_line: Option<&str>) -> IndexState {
+        let (code, signal) = self.code_signal();
+        if !self.from_sacct || signal != 0 || code == 0 {
+            return self.clone();
+        }
+        let number_after = |key: &str| -> Option<i64> {
+            let rest = log_line?.split(key).nth(1)?;
+            rest.split(|c: char| !c.is_ascii_digit())
+                .next()?
+                .parse()
+                .ok()
+        };
+        let script_code = number_after("killed by signal ")
+            .map(|s| 128 + s)
+            .or_else(|| number_after("exited with code "));
+        match script_code {
+            Some(c) if c == code || c == code + 128 => IndexState {
+                state: self.state.clone(),
+                exit: format!("{c}:0"),
+                from_sacct: false,
+            },
+            _ => self.clone(),
+        }
+    }
+
     /// The state in words: `FAILED, exit code 137 (granchain killed by signal 9)`.
     pub fn describe(&self) -> String {
-        let (code, signal) = self.exit.split_once(':').unwrap_or((&self.exit, "0"));
-        let code: i64 = code.parse().unwrap_or(0);
-        let signal: i64 = signal.parse().unwrap_or(0);
+        let (code, signal) = self.code_signal();
         let how = if signal != 0 {
             format!("ended by signal {signal}")
+        } else if self.from_sacct && code > 0 {
+            format!(
+                "exit code {code} or {} (sacct shows codes above 128 less 128; {} would be granchain killed by signal {code})",
+                code + 128,
+                code + 128
+            )
         } else if code > 128 {
             // The script runs granchain as a child and exits with its status: 128 + signal.
             format!(
@@ -323,47 +386,149 @@ fn active(job: &str) -> Result<bool, String> {
     Ok(!String::from_utf8_lossy(&out.stdout).trim().is_empty())
 }
 
-/// Final state of each array index: `scontrol show job`, else `sacct` where accounting is on.
-fn states(job: &str) -> BTreeMap<usize, IndexState> {
-    let mut m = BTreeMap::new();
-    if let Ok(t) = run_cmd("scontrol", &["-o", "show", "job", job]) {
-        for line in t.lines() {
-            let field = |k: &str| {
-                line.split_whitespace()
-                    .find_map(|w| w.strip_prefix(k))
-                    .map(str::to_string)
-            };
-            // Pending indices still merged into one record (`ArrayTaskId=2-3`) do not parse.
-            if let (Some(i), Some(state)) = (field("ArrayTaskId="), field("JobState=")) {
-                if let Ok(i) = i.parse() {
-                    let exit = field("ExitCode=").unwrap_or_default();
-                    m.insert(i, IndexState { state, exit });
+/// Test hook: with this variable set, the final states of array indices are read as they are
+/// once the controller has forgotten the job (after `MinJobAge`): `scontrol` is not asked, so
+/// the states come from `sacct`, else from those recorded in `slurm/submissions.json`.
+pub const SKIP_SCONTROL_ENV: &str = "GRANCHAIN_TEST_SLURM_SKIP_SCONTROL";
+
+/// The indices in a SLURM index list: `3`, `4-6,9`, with a throttle `%2` at the end.
+fn index_list(list: &str) -> Vec<usize> {
+    let list = list.split('%').next().unwrap_or("");
+    let mut v = Vec::new();
+    for part in list.split(',') {
+        match part.split_once('-') {
+            Some((a, b)) => {
+                if let (Ok(a), Ok(b)) = (a.parse::<usize>(), b.parse::<usize>()) {
+                    v.extend(a..=b);
                 }
             }
+            None => v.extend(part.parse::<usize>()),
         }
     }
-    if m.is_empty() {
-        if let Ok(t) = run_cmd(
-            "sacct",
-            &["-j", job, "-n", "-P", "-X", "-o", "JobID,State,ExitCode"],
-        ) {
-            for line in t.lines() {
-                let f: Vec<&str> = line.split('|').collect();
-                if f.len() == 3 {
-                    if let Some(i) = f[0].rsplit_once('_').and_then(|(_, i)| i.parse().ok()) {
-                        m.insert(
-                            i,
-                            IndexState {
-                                state: f[1].to_string(),
-                                exit: f[2].to_string(),
-                            },
-                        );
-                    }
+    v
+}
+
+/// The indices' states in `scontrol -o show job JOB` output: one line per array index.
+pub fn parse_scontrol(text: &str) -> BTreeMap<usize, IndexState> {
+    let mut m = BTreeMap::new();
+    for line in text.lines() {
+        let field = |k: &str| {
+            line.split_whitespace()
+                .find_map(|w| w.strip_prefix(k))
+                .map(str::to_string)
+        };
+        // Indices not started are one record (`ArrayTaskId=2-3`): while pending they have no
+        // state of their own yet, and once that record has ended (the array cancelled before
+        // they started) its state is theirs.
+        if let (Some(ids), Some(state)) = (field("ArrayTaskId="), field("JobState=")) {
+            let exit = field("ExitCode=").unwrap_or_default();
+            let st = IndexState {
+                state,
+                exit,
+                from_sacct: false,
+            };
+            let ids = index_list(&ids);
+            if ids.len() == 1 || st.is_final() {
+                for i in ids {
+                    m.insert(i, st.clone());
                 }
             }
         }
     }
     m
+}
+
+/// The array indices of a sacct `JobID` without its step: `41_3` is index 3, and the record of
+/// indices not started, `41_[4-6,9%2]`, stands for 4, 5, 6 and 9 (`%2` is the throttle).
+fn sacct_indices(id: &str) -> Vec<usize> {
+    let Some((_, idx)) = id.split_once('_') else {
+        return Vec::new();
+    };
+    let idx = idx
+        .strip_prefix('[')
+        .and_then(|r| r.strip_suffix(']'))
+        .unwrap_or(idx);
+    index_list(idx)
+}
+
+/// The indices' states in `sacct -j JOB -n -P -o JobID,State,ExitCode` output (`--parsable2`:
+/// `|`-separated, no header, steps included). Each index has its allocation line (`41_3`),
+/// which gives the state (`CANCELLED by 0` taken as `CANCELLED`), and, once it ran, its batch
+/// step (`41_3.batch`), whose exit code is the script's: the allocation line of a cancelled
+/// index says `0:0`, its batch step `0:15`, as scontrol's `ExitCode` does. Other steps
+/// (`.extern`, `.0` of an srun) are not the script's and are left out.
+pub fn parse_sacct(text: &str) -> BTreeMap<usize, IndexState> {
+    let mut m: BTreeMap<usize, IndexState> = BTreeMap::new();
+    let mut batch: BTreeMap<usize, String> = BTreeMap::new();
+    for line in text.lines() {
+        let f: Vec<&str> = line.trim().split('|').collect();
+        if f.len() != 3 {
+            continue;
+        }
+        let (id, step) = match f[0].split_once('.') {
+            Some((id, step)) => (id, Some(step)),
+            None => (f[0], None),
+        };
+        let indices = sacct_indices(id);
+        match step {
+            None => {
+                let state = f[1].split_whitespace().next().unwrap_or("").to_string();
+                for i in indices {
+                    m.insert(
+                        i,
+                        IndexState {
+                            state: state.clone(),
+                            exit: f[2].to_string(),
+                            from_sacct: true,
+                        },
+                    );
+                }
+            }
+            Some("batch") => {
+                for i in indices {
+                    batch.insert(i, f[2].to_string());
+                }
+            }
+            Some(_) => {}
+        }
+    }
+    for (i, exit) in batch {
+        if let Some(st) = m.get_mut(&i) {
+            st.exit = exit;
+        }
+    }
+    m
+}
+
+/// Final state of each of the `indices` array indices of `job`: `scontrol show job` while the
+/// controller knows the job, else `sacct` where accounting is on (empty where neither answers).
+fn states(job: &str, indices: usize) -> BTreeMap<usize, IndexState> {
+    if std::env::var_os(SKIP_SCONTROL_ENV).is_none() {
+        if let Ok(t) = run_cmd("scontrol", &["-o", "show", "job", job]) {
+            let m = parse_scontrol(&t);
+            if !m.is_empty() {
+                return m;
+            }
+        }
+    }
+    // slurmctld sends an index's end to slurmdbd a moment after it ends: until then sacct may
+    // still say RUNNING. Asked again for a few seconds while it knows the job but not yet the
+    // end of every index; an empty answer (accounting off, or no record) is not waited for.
+    let t0 = Instant::now();
+    loop {
+        let Ok(t) = run_cmd(
+            "sacct",
+            &["-j", job, "-n", "-P", "-o", "JobID,State,ExitCode"],
+        ) else {
+            return BTreeMap::new();
+        };
+        let m = parse_sacct(&t);
+        let settled = m.len() >= indices && m.values().all(IndexState::is_final);
+        if settled || m.is_empty() || t0.elapsed() > Duration::from_secs(10) {
+            return m;
+        }
+        std::thread::sleep(Duration::from_millis(200));
+    }
 }
 
 /// Follow `job` until nothing of it is queued or running.
@@ -475,17 +640,29 @@ fn report(dir: &Path, missing: &[usize], subs: &[Submission]) -> (String, usize)
     for ((k, idx), lost) in &groups {
         let sub = &subs[*k];
         let job = sub.job_id.as_deref().unwrap_or("?");
-        let now = live.entry(*k).or_insert_with(|| states(job));
+        let now = live
+            .entry(*k)
+            .or_insert_with(|| states(job, sub.chunks.len()));
+        let log = log_path(dir, job, *idx);
+        let reason = log_reason(&log);
+        let source = |st: &IndexState| if st.from_sacct { " (from sacct)" } else { "" };
         let state = match (now.get(idx), sub.final_states.get(idx)) {
-            (Some(st), _) => st.describe(),
-            (None, Some(st)) => format!("{} (recorded when the job ended)", st.describe()),
+            (Some(st), _) => format!(
+                "{}{}",
+                st.resolved_by_log(reason.as_deref()).describe(),
+                source(st)
+            ),
+            (None, Some(st)) => format!(
+                "{}{} (recorded when the job ended)",
+                st.resolved_by_log(reason.as_deref()).describe(),
+                source(st)
+            ),
             (None, None) => format!(
                 "state unknown (SLURM no longer knows job {job}, and accounting is off or has no record)"
             ),
         };
-        let log = log_path(dir, job, *idx);
         let mut why: Vec<String> = lost.iter().filter_map(|&t| claim_left(dir, t)).collect();
-        match log_reason(&log) {
+        match reason {
             Some(l) => why.push(format!("the log says \"{l}\"")),
             None if !log.exists() => why.push("no log: the index never started".into()),
             None => {}
@@ -609,7 +786,7 @@ pub fn submit(
     follow(&job, o.wait_timeout, log).map_err(SubmitError::Slurm)?;
     // Kept for later reports (and `--retry-failed`), after the controller has forgotten the job.
     if let Some(last) = subs.last_mut() {
-        last.final_states = states(&job);
+        last.final_states = states(&job, chunks.len());
     }
     write_submissions(dir, &subs)?;
     let still = collect::missing(dir, &m);
