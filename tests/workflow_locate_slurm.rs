@@ -13,6 +13,9 @@
 //! `.ci/slurm-up.sh`). With `CI` or `GRANCHAIN_REQUIRE_SLURM` set, a missing cluster is a
 //! failure; otherwise the test is skipped with a message.
 
+mod common;
+
+use common::slurm::have_cluster;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::Instant;
@@ -27,22 +30,6 @@ fn text(o: &Output) -> String {
         String::from_utf8_lossy(&o.stdout),
         String::from_utf8_lossy(&o.stderr)
     )
-}
-
-/// `Err(why)` when no cluster answers.
-fn cluster() -> Result<(), String> {
-    let o = Command::new("sinfo")
-        .args(["-h", "-o", "%a %D"])
-        .output()
-        .map_err(|e| format!("`sinfo` not found ({e})"))?;
-    let t = text(&o);
-    if !o.status.success() || !t.contains("up") {
-        return Err(format!(
-            "`sinfo` finds no partition that is up: {}",
-            t.trim()
-        ));
-    }
-    Ok(())
 }
 
 /// An 80-bead chain (a few ms per run), a 7-point gamma grid on which both targets have an
@@ -77,19 +64,7 @@ fn rounds(dir: &Path) -> Vec<PathBuf> {
 
 #[test]
 fn slurm_locate_matches_local_locate() {
-    if let Err(why) = cluster() {
-        let required = std::env::var_os("CI").is_some()
-            || std::env::var_os("GRANCHAIN_REQUIRE_SLURM").is_some();
-        assert!(
-            !required,
-            "SLURM is required here (CI or GRANCHAIN_REQUIRE_SLURM is set) but {why}; \
-             .ci/run starts a cluster with .ci/slurm-up.sh"
-        );
-        eprintln!(
-            "SKIPPED slurm_locate_matches_local_locate: {why}. To run it: \
-             sudo .ci/slurm-up.sh && export SLURM_CONF=/tmp/granchain-slurm/slurm.conf \
-             (stop with .ci/slurm-down.sh)"
-        );
+    if !have_cluster("slurm_locate_matches_local_locate") {
         return;
     }
     let tmp = tempfile::tempdir().unwrap();

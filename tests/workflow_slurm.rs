@@ -11,6 +11,9 @@
 //! with `.ci/slurm-down.sh`, even when a test fails. With `CI` or `GRANCHAIN_REQUIRE_SLURM`
 //! set, a missing cluster is a failure; otherwise the test is skipped with a message.
 
+mod common;
+
+use common::slurm::{have_cluster, have_cluster_with_accounting};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::sync::Mutex;
@@ -29,41 +32,6 @@ fn text(o: &Output) -> String {
         String::from_utf8_lossy(&o.stdout),
         String::from_utf8_lossy(&o.stderr)
     )
-}
-
-/// `Err(why)` when no cluster answers.
-fn cluster() -> Result<(), String> {
-    let o = Command::new("sinfo")
-        .args(["-h", "-o", "%a %D"])
-        .output()
-        .map_err(|e| format!("`sinfo` not found ({e})"))?;
-    let t = text(&o);
-    if !o.status.success() || !t.contains("up") {
-        return Err(format!(
-            "`sinfo` finds no partition that is up: {}",
-            t.trim()
-        ));
-    }
-    Ok(())
-}
-
-/// Whether to run test `name`: a cluster answers (true), or none does and neither `CI` nor
-/// `GRANCHAIN_REQUIRE_SLURM` is set (false, the test says it is skipped); else it fails.
-fn have_cluster(name: &str) -> bool {
-    let Err(why) = cluster() else { return true };
-    let required =
-        std::env::var_os("CI").is_some() || std::env::var_os("GRANCHAIN_REQUIRE_SLURM").is_some();
-    assert!(
-        !required,
-        "SLURM is required here (CI or GRANCHAIN_REQUIRE_SLURM is set) but {why}; \
-         .ci/run starts a cluster with .ci/slurm-up.sh"
-    );
-    eprintln!(
-        "SKIPPED {name}: {why}. To run it: \
-         sudo .ci/slurm-up.sh && export SLURM_CONF=/tmp/granchain-slurm/slurm.conf \
-         (stop with .ci/slurm-down.sh)"
-    );
-    false
 }
 
 fn spec(dir: &Path) -> std::path::PathBuf {
@@ -249,6 +217,27 @@ fn killed_array_tasks_are_reported_and_only_they_rerun() {
     if !have_cluster("killed_array_tasks_are_reported_and_only_they_rerun") {
         return;
     }
+    cancel_and_kill_then_retry(false);
+}
+
+/// The same faults, with the index states read as they are once the controller has forgotten
+/// the job (after `MinJobAge`, 300 s by default): `scontrol` is not asked (the test hook
+/// `GRANCHAIN_TEST_SLURM_SKIP_SCONTROL`), so `--wait`'s report and the states it records come
+/// from `sacct` (accounting through slurmdbd, as `.ci/slurm-up.sh` sets it up). sacct's own
+/// forms must not show: the cancelled index's allocation line says `CANCELLED by 0` and `0:0`
+/// (its batch step has the signal, 15), and the killed index's exit code 137 reads `9:0`.
+#[test]
+fn sacct_gives_the_states_once_the_controller_forgets_the_job() {
+    if !have_cluster_with_accounting("sacct_gives_the_states_once_the_controller_forgets_the_job") {
+        return;
+    }
+    cancel_and_kill_then_retry(true);
+}
+
+/// A job array of 8 tasks, 2 per index: index 0 cancelled while it runs a task, the process of
+/// a task of index 1 killed; checks the report of `--wait`, then that `--retry-failed` runs
+/// exactly the lost tasks. With `skip_scontrol`, the states come from `sacct`.
+fn cancel_and_kill_then_retry(skip_scontrol: bool) {
     let _one = CLUSTER.lock().unwrap_or_else(|e| e.into_inner());
     let tmp = tempfile::tempdir().unwrap();
     let spec = tmp.path().join("spec.toml");
@@ -299,6 +288,11 @@ fn killed_array_tasks_are_reported_and_only_they_rerun() {
         c.args(["--wait", "--wait-timeout", "120"]);
         c.args(extra);
         c.env("GRANCHAIN_TEST_DONE_LOG", &done_log);
+        if skip_scontrol {
+            c.env(granchain::sweep::slurm::SKIP_SCONTROL_ENV, "1");
+        } else {
+            c.env_remove(granchain::sweep::slurm::SKIP_SCONTROL_ENV);
+        }
         c.stdout(Stdio::from(
             std::fs::File::create(out.with_extension("out")).unwrap(),
         ));
@@ -364,17 +358,25 @@ fn killed_array_tasks_are_reported_and_only_they_rerun() {
         );
     }
     let list = granchain::sweep::collect::list;
+    // The same words whichever of scontrol and sacct gave the state: scancel's SIGTERM ended
+    // the cancelled index's script, and the killed granchain's status 137 is what its script
+    // exited with.
+    let source = if skip_scontrol { " (from sacct)" } else { "" };
     for (idx, state, why) in [
-        (0, "CANCELLED", String::new()),
+        (
+            0,
+            format!("CANCELLED, ended by signal 15 (scancel, or the job was preempted){source};"),
+            String::new(),
+        ),
         (
             1,
-            "FAILED",
+            format!("FAILED, exit code 137 (granchain killed by signal 9){source};"),
             format!("granchain (pid {pid}) killed by signal 9"),
         ),
     ] {
         let line = index_line(&msg, idx);
         assert!(
-            line.contains(state),
+            line.contains(&format!("array index {idx} of job {job}: {state}")),
             "index {idx} should be {state}: {line}"
         );
         assert!(line.contains(&why), "index {idx}: no `{why}`: {line}");
@@ -404,6 +406,19 @@ fn killed_array_tasks_are_reported_and_only_they_rerun() {
             !msg.contains(&format!("array index {idx} of job")),
             "index {idx} finished its tasks and is not a failure: {msg}"
         );
+    }
+    // The states --wait recorded for later reports: every index's, from the source it read.
+    let subs = granchain::sweep::slurm::read_submissions(&remote);
+    let recorded = &subs[0].final_states;
+    assert_eq!(recorded.len(), 4, "{recorded:?}");
+    for (idx, state) in [
+        (0, "CANCELLED"),
+        (1, "FAILED"),
+        (2, "COMPLETED"),
+        (3, "COMPLETED"),
+    ] {
+        assert_eq!(recorded[&idx].state, state, "{recorded:?}");
+        assert_eq!(recorded[&idx].from_sacct, skip_scontrol, "{recorded:?}");
     }
     let runs = completions(&done_log, 8);
     for (t, &n) in runs.iter().enumerate() {
@@ -441,6 +456,16 @@ fn killed_array_tasks_are_reported_and_only_they_rerun() {
         msg.contains(&format!("resubmitting only the {} task(s)", lost.len())),
         "{msg}"
     );
+    // The retry's report of where the lost tasks were reads the states again, from the same
+    // source.
+    for (idx, state) in [
+        (0, "CANCELLED, ended by signal 15"),
+        (1, "FAILED, exit code 137"),
+    ] {
+        let line = index_line(&msg, idx);
+        assert!(line.contains(state), "{line}");
+        assert_eq!(line.contains("(from sacct)"), skip_scontrol, "{line}");
+    }
     let script = std::fs::read_to_string(remote.join("slurm/job-2.sh")).unwrap();
     let held: Vec<usize> = script
         .lines()
@@ -501,6 +526,7 @@ fn failure_report_from_recorded_states_logs_and_claims() {
     let state = |state: &str, exit: &str| IndexState {
         state: state.into(),
         exit: exit.into(),
+        from_sacct: false,
     };
     let sub = Submission {
         number: 1,
@@ -551,4 +577,144 @@ fn failure_report_from_recorded_states_logs_and_claims() {
     assert!(l2.contains("without a result: 4-5;"), "{l2}");
     assert!(l2.contains("no log: the index never started"), "{l2}");
     assert!(r.contains("tasks 9: never submitted"), "{r}");
+}
+
+/// `sacct -j JOB -n -P -o JobID,State,ExitCode` as Debian bookworm's SLURM 22.05.8 printed it on
+/// the one-node cluster of `.ci/slurm-up.sh` (slurmdbd into MariaDB 10.11), for a 4-index array
+/// whose scripts did: 0 `exit 0`; 1 `sleep 30`, cancelled with `scancel JOB_1`; 2 `exit 137`;
+/// 3 `kill -9 $$`. `scontrol -o show job` said for the same indices: COMPLETED 0:0, CANCELLED
+/// 0:15, FAILED 137:0, FAILED 0:9.
+const SACCT_FAULTS: &str = "\
+2_0|COMPLETED|0:0
+2_0.batch|COMPLETED|0:0
+2_1|CANCELLED by 0|0:0
+2_1.batch|CANCELLED|0:15
+2_2|FAILED|9:0
+2_2.batch|FAILED|9:0
+2_3|FAILED|0:9
+2_3.batch|CANCELLED|0:9
+";
+
+/// The same sacct, for a 2-index array with `--time=1` whose index 0 slept past it (scontrol:
+/// TIMEOUT 0:15), and for a 4-index array held (`sbatch --hold`) for a minute, then cancelled
+/// whole with `scancel JOB` before any index started (scontrol: one record, `ArrayTaskId=0-3`,
+/// CANCELLED 0:0).
+const SACCT_TIMEOUT_AND_UNSTARTED: &str = "\
+6_0|TIMEOUT|0:0
+6_0.batch|CANCELLED|0:15
+6_1|COMPLETED|0:0
+6_1.batch|COMPLETED|0:0
+7_[0-3]|CANCELLED by 0|0:0
+";
+
+/// The same held 4-index array cancelled a second after `sbatch`: sacct has one line for the
+/// whole job, and `scontrol -o show job` one record, cut here after `ExitCode`.
+const SACCT_CANCELLED_AT_ONCE: &str = "9|CANCELLED by 0|0:0\n";
+const SCONTROL_CANCELLED_AT_ONCE: &str = "JobId=9 ArrayJobId=9 ArrayTaskId=0-3 JobName=j.sh UserId=root(0) GroupId=root(0) MCS_label=N/A Priority=0 Nice=0 Account=root QOS=normal JobState=CANCELLED Reason=JobHeldUser Dependency=(null) Requeue=1 Restarts=0 BatchFlag=1 Reboot=0 ExitCode=0:0\n";
+/// The same record before the `scancel`: pending indices have no state of their own.
+const SCONTROL_HELD: &str = "JobId=9 ArrayJobId=9 ArrayTaskId=0-3 JobName=j.sh UserId=root(0) GroupId=root(0) MCS_label=N/A Priority=0 Nice=0 Account=root QOS=normal JobState=PENDING Reason=JobHeldUser Dependency=(null) Requeue=1 Restarts=0 BatchFlag=1 Reboot=0 ExitCode=0:0\n";
+
+/// The same sacct for the job array of `sacct_gives_the_states_once_the_controller_forgets_the_job`
+/// (job 37; 8 tasks, 2 per index): index 0 cancelled with `scancel 37_0`, granchain of index 1
+/// killed with `kill -9` (its script's log: `granchain (pid 28232) killed by signal 9`).
+const SACCT_GRANCHAIN_ARRAY: &str = "\
+37_0|CANCELLED by 0|0:0
+37_0.batch|CANCELLED|0:15
+37_1|FAILED|9:0
+37_1.batch|FAILED|9:0
+37_2|COMPLETED|0:0
+37_2.batch|COMPLETED|0:0
+37_3|COMPLETED|0:0
+37_3.batch|COMPLETED|0:0
+";
+
+/// Needs no cluster: the parser of sacct's output gives, from the real output above, the
+/// state and exit code scontrol gave for the same index (the allocation line's state, the
+/// batch step's exit code), except where sacct loses information (an exit code above 128
+/// shown less 128), which it marks so that the report says both and the log decides.
+#[test]
+fn sacct_output_parses_to_the_states_scontrol_gives() {
+    use granchain::sweep::slurm::{parse_sacct, parse_scontrol, IndexState};
+    use std::collections::BTreeMap;
+    let m = parse_sacct(SACCT_FAULTS, "2", 4);
+    let st = |state: &str, exit: &str| IndexState {
+        state: state.into(),
+        exit: exit.into(),
+        from_sacct: true,
+    };
+    assert_eq!(
+        m,
+        [
+            (0, st("COMPLETED", "0:0")),
+            (1, st("CANCELLED", "0:15")),
+            (2, st("FAILED", "9:0")),
+            (3, st("FAILED", "0:9")),
+        ]
+        .into()
+    );
+    assert_eq!(
+        m[&1].describe(),
+        "CANCELLED, ended by signal 15 (scancel, or the job was preempted)"
+    );
+    assert_eq!(m[&3].describe(), "FAILED, ended by signal 9");
+    // 9:0 is exit code 9 or 137: said as both until the log says which.
+    assert_eq!(
+        m[&2].describe(),
+        "FAILED, exit code 9 or 137 (sacct shows codes above 128 less 128; 137 would be granchain killed by signal 9)"
+    );
+    let killed = "granchain sweep: array index 2: granchain (pid 5120) killed by signal 9; task(s) left unfinished: 5";
+    assert_eq!(
+        m[&2].resolved_by_log(Some(killed)).describe(),
+        "FAILED, exit code 137 (granchain killed by signal 9)"
+    );
+    let exited = "granchain sweep: array index 2: granchain (pid 5120) exited with code 9; task(s) left unfinished: none";
+    assert_eq!(
+        m[&2].resolved_by_log(Some(exited)).describe(),
+        "FAILED, exit code 9"
+    );
+    // A log that names another code, or none, leaves it ambiguous; a signal needs no log.
+    let other = killed.replace("signal 9", "signal 15");
+    assert_eq!(m[&2].resolved_by_log(Some(&other)), m[&2]);
+    assert_eq!(m[&2].resolved_by_log(None), m[&2]);
+    assert_eq!(m[&3].resolved_by_log(Some(killed)), m[&3]);
+
+    let m = parse_sacct(SACCT_GRANCHAIN_ARRAY, "37", 4);
+    assert_eq!(m[&0], st("CANCELLED", "0:15"));
+    assert_eq!(
+        m[&1]
+            .resolved_by_log(Some(
+                "granchain sweep: array index 1: granchain (pid 28232) killed by signal 9; task(s) left unfinished: 2"
+            ))
+            .describe(),
+        "FAILED, exit code 137 (granchain killed by signal 9)"
+    );
+    assert_eq!(m[&2], st("COMPLETED", "0:0"));
+    assert_eq!(m[&3], st("COMPLETED", "0:0"));
+    assert_eq!(parse_sacct(SACCT_GRANCHAIN_ARRAY, "36", 4), BTreeMap::new());
+
+    let m = parse_sacct(SACCT_TIMEOUT_AND_UNSTARTED, "6", 2);
+    assert_eq!(
+        m,
+        [(0, st("TIMEOUT", "0:15")), (1, st("COMPLETED", "0:0"))].into(),
+        "job 7's lines are not job 6's"
+    );
+    assert_eq!(
+        m[&0].describe(),
+        "TIMEOUT, ended by signal 15 (it reached its --time limit)"
+    );
+    // The unstarted indices' one record is each index's state.
+    let m = parse_sacct(SACCT_TIMEOUT_AND_UNSTARTED, "7", 4);
+    assert_eq!(m, (0..4).map(|i| (i, st("CANCELLED", "0:0"))).collect());
+    assert!(m.values().all(IndexState::is_final));
+    let m = parse_sacct(SACCT_CANCELLED_AT_ONCE, "9", 4);
+    assert_eq!(m, (0..4).map(|i| (i, st("CANCELLED", "0:0"))).collect());
+    // And scontrol's one record of the unstarted indices is each one's state once it ended,
+    // none while it is pending.
+    let m = parse_scontrol(SCONTROL_CANCELLED_AT_ONCE);
+    let cancelled = IndexState {
+        from_sacct: false,
+        ..st("CANCELLED", "0:0")
+    };
+    assert_eq!(m, (0..4).map(|i| (i, cancelled.clone())).collect());
+    assert!(parse_scontrol(SCONTROL_HELD).is_empty());
 }

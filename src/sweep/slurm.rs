@@ -438,28 +438,33 @@ pub fn parse_scontrol(text: &str) -> BTreeMap<usize, IndexState> {
     m
 }
 
-/// The array indices of a sacct `JobID` without its step: `41_3` is index 3, and the record of
-/// indices not started, `41_[4-6,9%2]`, stands for 4, 5, 6 and 9 (`%2` is the throttle).
-fn sacct_indices(id: &str) -> Vec<usize> {
-    let Some((_, idx)) = id.split_once('_') else {
-        return Vec::new();
-    };
+/// The array indices of job `job` in a sacct `JobID` without its step: `41_3` is index 3 of
+/// job 41, and the record of indices not started, `41_[4-6,9%2]`, stands for 4, 5, 6 and 9
+/// (`%2` is the throttle). `None` for another job's line.
+fn sacct_indices(id: &str, job: &str) -> Option<Vec<usize>> {
+    let (j, idx) = id.split_once('_')?;
+    if j != job {
+        return None;
+    }
     let idx = idx
         .strip_prefix('[')
         .and_then(|r| r.strip_suffix(']'))
         .unwrap_or(idx);
-    index_list(idx)
+    Some(index_list(idx))
 }
 
-/// The indices' states in `sacct -j JOB -n -P -o JobID,State,ExitCode` output (`--parsable2`:
-/// `|`-separated, no header, steps included). Each index has its allocation line (`41_3`),
-/// which gives the state (`CANCELLED by 0` taken as `CANCELLED`), and, once it ran, its batch
-/// step (`41_3.batch`), whose exit code is the script's: the allocation line of a cancelled
-/// index says `0:0`, its batch step `0:15`, as scontrol's `ExitCode` does. Other steps
-/// (`.extern`, `.0` of an srun) are not the script's and are left out.
-pub fn parse_sacct(text: &str) -> BTreeMap<usize, IndexState> {
+/// The states of the `indices` array indices of job `job` in the output of
+/// `sacct -j JOB -n -P -o JobID,State,ExitCode` (`--parsable2`: `|`-separated, no header,
+/// steps included). Each index has its allocation line (`41_3`), which gives the state
+/// (`CANCELLED by 0` taken as `CANCELLED`), and, once it ran, its batch step (`41_3.batch`),
+/// whose exit code is the script's: the allocation line of a cancelled index says `0:0`, its
+/// batch step `0:15`, as scontrol's `ExitCode` does. Other steps (`.extern`, `.0` of an srun)
+/// are not the script's and are left out. An array cancelled before slurmctld split it has one
+/// line `41`, the state of every index without a line of its own.
+pub fn parse_sacct(text: &str, job: &str, indices: usize) -> BTreeMap<usize, IndexState> {
     let mut m: BTreeMap<usize, IndexState> = BTreeMap::new();
     let mut batch: BTreeMap<usize, String> = BTreeMap::new();
+    let mut whole: Option<IndexState> = None;
     for line in text.lines() {
         let f: Vec<&str> = line.trim().split('|').collect();
         if f.len() != 3 {
@@ -469,32 +474,34 @@ pub fn parse_sacct(text: &str) -> BTreeMap<usize, IndexState> {
             Some((id, step)) => (id, Some(step)),
             None => (f[0], None),
         };
-        let indices = sacct_indices(id);
-        match step {
-            None => {
-                let state = f[1].split_whitespace().next().unwrap_or("").to_string();
-                for i in indices {
-                    m.insert(
-                        i,
-                        IndexState {
-                            state: state.clone(),
-                            exit: f[2].to_string(),
-                            from_sacct: true,
-                        },
-                    );
+        let st = IndexState {
+            state: f[1].split_whitespace().next().unwrap_or("").to_string(),
+            exit: f[2].to_string(),
+            from_sacct: true,
+        };
+        match (sacct_indices(id, job), step) {
+            (None, None) if id == job => whole = Some(st),
+            (Some(ids), None) => {
+                for i in ids {
+                    m.insert(i, st.clone());
                 }
             }
-            Some("batch") => {
-                for i in indices {
-                    batch.insert(i, f[2].to_string());
+            (Some(ids), Some("batch")) => {
+                for i in ids {
+                    batch.insert(i, st.exit.clone());
                 }
             }
-            Some(_) => {}
+            _ => {}
         }
     }
     for (i, exit) in batch {
         if let Some(st) = m.get_mut(&i) {
             st.exit = exit;
+        }
+    }
+    if let Some(st) = whole {
+        for i in 0..indices {
+            m.entry(i).or_insert_with(|| st.clone());
         }
     }
     m
@@ -522,7 +529,7 @@ fn states(job: &str, indices: usize) -> BTreeMap<usize, IndexState> {
         ) else {
             return BTreeMap::new();
         };
-        let m = parse_sacct(&t);
+        let m = parse_sacct(&t, job, indices);
         let settled = m.len() >= indices && m.values().all(IndexState::is_final);
         if settled || m.is_empty() || t0.elapsed() > Duration::from_secs(10) {
             return m;

@@ -2,6 +2,8 @@
 //! methods, a bare integration loop and the least-squares order fit.
 #![allow(dead_code)]
 
+pub mod slurm;
+
 use granchain::chain::{Chain, ChainBuilder, Material};
 use granchain::config::Config;
 use granchain::integrators;
