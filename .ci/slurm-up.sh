@@ -120,11 +120,13 @@ mariadb-install-db --no-defaults --datadir="$DB" --user=root --skip-test-db \
     --skip-name-resolve --auth-root-authentication-method=socket \
     >"$SCRATCH/log/mariadb-install-db.log" 2>&1 \
     || { echo "slurm-up: mariadb-install-db failed:" >&2; tail -n 20 "$SCRATCH/log/mariadb-install-db.log" >&2; exit 1; }
-# Durability is worth nothing for a throw-away CI database (no flush per commit, no doublewrite);
-# the buffer pool, log size and lock timeout are the values slurmdbd checks for at start-up.
+t_db=$(since "$t_acct")
+# Durability is worth nothing for a throw-away CI database (no flush per commit, no doublewrite).
+# The log size and lock timeout are the values slurmdbd checks for at start-up; the buffer
+# pool stays small (slurmdbd logs that it would like more, which a CI run does not need).
 setsid mariadbd --no-defaults --datadir="$DB" --socket="$SOCK" --pid-file="$SCRATCH/mariadbd.pid" \
     --skip-networking --user=root --log-error="$SCRATCH/log/mariadbd.log" --skip-log-bin \
-    --innodb-buffer-pool-size=128M --innodb-log-file-size=64M --innodb-lock-wait-timeout=900 \
+    --innodb-buffer-pool-size=64M --innodb-log-file-size=64M --innodb-lock-wait-timeout=900 \
     --innodb-flush-log-at-trx-commit=0 --innodb-doublewrite=0 \
     </dev/null >/dev/null 2>&1 &
 sql() { mariadb --no-defaults --socket="$SOCK" -u root "$@"; }
@@ -137,6 +139,7 @@ if ! sql -e 'SELECT 1' >/dev/null 2>&1; then
     tail -n 30 "$SCRATCH/log/mariadbd.log" >&2 || true
     exit 1
 fi
+t_mariadbd=$(since "$t_acct")
 PASS=$(head -c 18 /dev/urandom | od -An -tx1 | tr -d ' \n')
 sql -e "CREATE DATABASE slurm_acct_db;
         CREATE USER 'slurm'@'localhost' IDENTIFIED BY '$PASS';
@@ -174,6 +177,7 @@ if ! timeout 5 sacctmgr -n -P show cluster >/dev/null 2>&1; then
     tail -n 30 "$SCRATCH/log/slurmdbd.log" "$SCRATCH/log/mariadbd.log" >&2 || true
     exit 1
 fi
+t_slurmdbd=$(since "$t_acct")
 timeout 20 sacctmgr -i add cluster ci >/dev/null
 t_acct=$(since "$t_acct")
 
@@ -204,5 +208,5 @@ if [ -z "$(sacct -n -X -P -o JobID,State -S now-1hour 2>/dev/null | grep COMPLET
     exit 1
 fi
 t_sacct=$(since "$t_sacct")
-echo "slurm-up: accounting: install ${t_install} s (0 when already installed), mariadb + slurmdbd + cluster ${t_acct} s, first job in sacct after ${t_sacct} s"
+echo "slurm-up: accounting: packages ${t_install} s (0 when installed before); database and cluster ${t_acct} s (mariadb-install-db done at ${t_db} s, mariadbd answering at ${t_mariadbd} s, slurmdbd answering at ${t_slurmdbd} s); the first job in sacct ${t_sacct} s after it ended"
 echo "slurm-up: cluster up ($CPUS CPUs, accounting through slurmdbd); export SLURM_CONF=$SLURM_CONF"

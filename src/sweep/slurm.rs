@@ -519,7 +519,7 @@ fn states(job: &str, indices: usize) -> BTreeMap<usize, IndexState> {
         }
     }
     // slurmctld sends an index's end to slurmdbd a moment after it ends: until then sacct may
-    // still say RUNNING. Asked again for a few seconds while it knows the job but not yet the
+    // still say RUNNING. Asked again for up to 30 s while it knows the job but not yet the
     // end of every index; an empty answer (accounting off, or no record) is not waited for.
     let t0 = Instant::now();
     loop {
@@ -531,7 +531,7 @@ fn states(job: &str, indices: usize) -> BTreeMap<usize, IndexState> {
         };
         let m = parse_sacct(&t, job, indices);
         let settled = m.len() >= indices && m.values().all(IndexState::is_final);
-        if settled || m.is_empty() || t0.elapsed() > Duration::from_secs(10) {
+        if settled || m.is_empty() || t0.elapsed() > Duration::from_secs(30) {
             return m;
         }
         std::thread::sleep(Duration::from_millis(200));
