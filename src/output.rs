@@ -38,6 +38,27 @@ pub fn write_atomic_with(
     commit(&tmp, path)
 }
 
+/// [`write_atomic`], committing only if `still_wanted` says so right before the rename (a
+/// sweep task's claim is still this worker's): `Ok(false)` when it did not, the staged file
+/// then removed and the file under the final name untouched.
+pub fn write_atomic_if(
+    path: &Path,
+    bytes: &[u8],
+    still_wanted: impl FnOnce() -> bool,
+) -> std::io::Result<bool> {
+    let tmp = stage(path, |w| w.write_all(bytes)).map_err(|e| {
+        std::io::Error::new(
+            e.kind(),
+            format!("{e}; the file needs {} bytes", bytes.len()),
+        )
+    })?;
+    if !still_wanted() {
+        let _ = std::fs::remove_file(&tmp);
+        return Ok(false);
+    }
+    commit(&tmp, path).map(|_| true)
+}
+
 /// Counts the bytes that pass, for the messages of a failed write.
 struct Counting<W: Write> {
     inner: W,

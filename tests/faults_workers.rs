@@ -238,3 +238,143 @@ fn taking_over_a_dead_workers_claim_removes_its_temporary_result() {
         "sweep.csv differs from the run that saw no kill"
     );
 }
+
+fn signal(pid: u32, sig: &str) {
+    let st = Command::new("kill")
+        .args([sig, &pid.to_string()])
+        .status()
+        .unwrap();
+    assert!(st.success(), "kill {sig} {pid}");
+}
+
+/// A worker on "another host" (its claims carry the host name `GRANCHAIN_HOST_NAME` gives
+/// it, so the other worker judges them by their heartbeat, not by their pid) is stopped
+/// (SIGSTOP) in the middle of a task: alive, but silent. A second worker takes the claim over
+/// once it is older than the heartbeat timeout (1 s here), runs the task and commits it. The
+/// first worker, continued (SIGCONT) after that, finishes its run but finds the claim not its
+/// own any more: it discards its result and says so, and does not touch the committed one.
+/// Every task is completed once, and the collected files equal a one-worker run byte for
+/// byte.
+#[test]
+fn a_hung_worker_taken_over_does_not_commit_when_it_wakes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = tmp.path().join("spec.toml");
+    // Three tasks of a few hundred ms each (a 1000-bead chain): a stop lands inside one.
+    std::fs::write(
+        &spec,
+        "[base]\ninline = { chain = { beads = 1000 }, integrator = { dt = 5e-8 }, stop = { peak_passed_bead = 800 } }\n\
+         [[axis]]\nkey = \"chain.gamma\"\nvalues = [0.3, 0.5, 0.7]\n\
+         [observables]\npeak_times = [700]\nmax_velocities = [21, 701]\nattenuation = [[21, 701]]\n",
+    )
+    .unwrap();
+    let s = spec.to_str().unwrap();
+    let n = 3;
+    let reference = tmp.path().join("reference");
+    let o = granchain()
+        .args(["sweep", "run", s, "--out", reference.to_str().unwrap()])
+        .args(["--jobs", "1"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+
+    let dir = tmp.path().join("shared");
+    let d = dir.to_str().unwrap();
+    let done_log = tmp.path().join("done.log");
+    let spawn = |host: Option<&str>| -> Child {
+        let mut c = granchain();
+        c.args(["sweep", "run", s, "--out", d, "--jobs", "1"])
+            .env("GRANCHAIN_TEST_DONE_LOG", &done_log)
+            .env("GRANCHAIN_CLAIM_TIMEOUT", "1")
+            .env_remove("GRANCHAIN_HOST_NAME")
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped());
+        if let Some(h) = host {
+            c.env("GRANCHAIN_HOST_NAME", h);
+        }
+        c.spawn().unwrap()
+    };
+    let hung = spawn(Some("hung-host"));
+    let pid = hung.id();
+
+    // Stop it while it holds the claim of a task without a result (not between its commit
+    // and its release).
+    let deadline = Instant::now() + Duration::from_secs(30);
+    let task = loop {
+        assert!(Instant::now() < deadline, "the worker never held a claim");
+        let held = claims(&dir).into_iter().find(|(_, c)| {
+            c.starts_with("hung-host ") && c.split_whitespace().nth(1) == Some(&pid.to_string())
+        });
+        if let Some((name, _)) = held {
+            signal(pid, "-STOP");
+            let task: usize = name.trim_end_matches(".claim").parse().unwrap();
+            let claimed = claims(&dir).contains_key(&name);
+            if claimed && !dir.join("tasks").join(format!("{task:05}.json")).exists() {
+                break task;
+            }
+            signal(pid, "-CONT"); // caught between commit and release: try the next task
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    };
+    let stopped_at = Instant::now();
+
+    // The second worker (this host) runs the other tasks, waits for the claim to go stale,
+    // takes it over and commits the task.
+    let taker = spawn(None).wait_with_output().unwrap();
+    let taker_out = String::from_utf8_lossy(&taker.stdout).into_owned()
+        + &String::from_utf8_lossy(&taker.stderr);
+    assert!(taker.status.success(), "{taker_out}");
+    assert!(
+        stopped_at.elapsed() > Duration::from_secs(1),
+        "the take-over came before the heartbeat timeout"
+    );
+    let result = dir.join("tasks").join(format!("{task:05}.json"));
+    let committed = std::fs::read(&result).expect("the taken-over task has a result");
+
+    signal(pid, "-CONT");
+    let hung = hung.wait_with_output().unwrap();
+    let hung_err = String::from_utf8_lossy(&hung.stderr).into_owned();
+    let hung_out = String::from_utf8_lossy(&hung.stdout).into_owned() + &hung_err;
+    assert!(hung.status.success(), "{hung_out}");
+    assert!(
+        hung_err.contains(&format!("task {task}: the claim"))
+            && hung_err.contains("was taken over by another worker")
+            && hung_err.contains("result is discarded"),
+        "the woken worker says it discarded its result: {hung_out}"
+    );
+    assert_eq!(
+        std::fs::read(&result).unwrap(),
+        committed,
+        "the woken worker overwrote the committed result"
+    );
+
+    // Each task completed once; the taken-over one by the second worker.
+    let log = std::fs::read_to_string(&done_log).unwrap();
+    let mut count = vec![0; n];
+    for l in log.lines() {
+        let mut f = l.split_whitespace();
+        let t: usize = f.next().unwrap().parse().unwrap();
+        count[t] += 1;
+        if t == task {
+            assert_ne!(f.next(), Some(pid.to_string().as_str()), "{log}");
+        }
+    }
+    assert!(
+        count.iter().all(|&c| c == 1),
+        "completions {count:?}\n{log}"
+    );
+    let left: Vec<String> = std::fs::read_dir(dir.join("tasks"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|n| n.starts_with('.') || n.ends_with(".claim"))
+        .collect();
+    assert!(left.is_empty(), "left in tasks/: {left:?}");
+    let o = granchain().args(["sweep", "collect", d]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in ["sweep.csv", "sweep.npy"] {
+        assert_eq!(
+            std::fs::read(dir.join(f)).unwrap(),
+            std::fs::read(reference.join(f)).unwrap(),
+            "{f} differs from the one-worker run"
+        );
+    }
+}

@@ -141,7 +141,7 @@ pub fn run_tasks(
                 log.lock().unwrap().4 += 1;
                 return;
             }
-            match claim::try_claim(dir, t.index) {
+            let claim = match claim::try_claim(dir, t.index) {
                 Err(e) => {
                     let p = claim::claim_path(dir, t.index);
                     log.lock().unwrap().1.push((
@@ -154,24 +154,46 @@ pub fn run_tasks(
                     log.lock().unwrap().5.push(t.index);
                     return;
                 }
-                Ok(claim::Claimed::Mine) => {}
-            }
+                Ok(claim::Claimed::Mine(c)) => c,
+            };
             // Finished by another worker between the look above and the claim.
             if done() {
-                claim::release(dir, t.index);
+                claim::release(&claim);
                 log.lock().unwrap().4 += 1;
                 return;
             }
-            let claim_file = claim::claim_path(dir, t.index);
-            heartbeat.hold(claim_file.clone());
+            heartbeat.hold(&claim);
             let r = run_one(plan, t, &worker);
             let mut g = log.lock().unwrap();
+            // The claim taken over while this worker ran (it was silent past the heartbeat
+            // timeout, and taken for dead): the other worker's result is the task's. The
+            // check right before the rename is the one that counts; the heartbeat may have
+            // seen it earlier, and then nothing is staged at all.
+            let lost = |g: &mut Log| {
+                eprintln!(
+                    "task {}: the claim {} was taken over by another worker (the claim now: {}) \
+                     while this one was silent for longer than the heartbeat timeout ({} s); this worker's \
+                     result is discarded, the task's result is the other worker's",
+                    t.index,
+                    claim.path().display(),
+                    claim.holder(),
+                    claim::heartbeat_timeout().as_secs_f64()
+                );
+                if done() {
+                    g.4 += 1;
+                } else {
+                    g.5.push(t.index); // wait for the other worker's result
+                }
+            };
             match r {
                 None => g.1.push((t.index, "interrupted".into())),
+                Some(_) if claim.lost() => lost(&mut g),
                 Some(res) => {
                     let text = serde_json::to_string_pretty(&res).unwrap() + "\n";
                     let path = dir::task_path(dir, t.index);
-                    match crate::output::write_atomic(&path, text.as_bytes()) {
+                    match crate::output::write_atomic_if(&path, text.as_bytes(), || {
+                        claim.still_mine()
+                    }) {
                         Err(e) => {
                             write_failed.store(true, Ordering::SeqCst);
                             g.1.push((
@@ -179,7 +201,8 @@ pub fn run_tasks(
                                 format!("cannot write the result {}: {e}", path.display()),
                             ))
                         }
-                        Ok(()) => {
+                        Ok(false) => lost(&mut g),
+                        Ok(true) => {
                             if let Some(p) = &done_log {
                                 use std::io::Write;
                                 if let Ok(mut f) = std::fs::OpenOptions::new()
@@ -206,8 +229,8 @@ pub fn run_tasks(
                 }
             }
             drop(g);
-            heartbeat.drop_claim(&claim_file);
-            claim::release(dir, t.index);
+            heartbeat.drop_claim(&claim);
+            claim::release(&claim);
         })?;
         let mut g = log.lock().unwrap();
         // Tasks not started because of Ctrl-C.
