@@ -290,3 +290,128 @@ fn sweep_on_a_full_disk_resumes_without_running_a_task_twice() {
         std::fs::read(reference.join("sweep.npy")).unwrap()
     );
 }
+
+/// Copies of the three regression cases (stored references), shortened: `beads` beads, peaks
+/// up to bead `to` (60 / 30: references of ~3 kB, one page each; 120 / 100: ~7 kB, two).
+fn regression_cases(dir: &Path, beads: usize, to: usize) -> PathBuf {
+    std::fs::create_dir_all(dir).unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("validation/cases");
+    for c in [
+        "regression-paper-chain",
+        "regression-paper-chain-gamma0.1",
+        "regression-paper-chain-gamma1",
+    ] {
+        let t = std::fs::read_to_string(root.join(format!("{c}.toml"))).unwrap();
+        let t = t
+            .replace("beads = 400", &format!("beads = {beads}"))
+            .replace(
+                "peak_passed_bead = 200",
+                &format!("peak_passed_bead = {to}"),
+            )
+            .replace("to_bead = 200", &format!("to_bead = {to}"));
+        std::fs::write(dir.join(format!("{c}.toml")), t).unwrap();
+    }
+    dir.to_path_buf()
+}
+
+fn bless(cases: &Path, references: &Path, reports: &Path) -> Output {
+    granchain()
+        .args(["validate", "--bless", "--cases", cases.to_str().unwrap()])
+        .args(["--references", references.to_str().unwrap()])
+        .args(["--reports", reports.to_str().unwrap()])
+        .output()
+        .unwrap()
+}
+
+/// A reference's bytes without its `date` line (a bless after midnight is otherwise equal).
+fn undated(bytes: &[u8]) -> String {
+    String::from_utf8(bytes.to_vec())
+        .unwrap()
+        .lines()
+        .filter(|l| !l.trim_start().starts_with("\"date\""))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// `validate --bless` rewriting stored references on a disk with room for one of them: exit
+/// 1 naming the reference that did not fit and the ones rewritten before it; each reference
+/// is the complete old or the complete new file, no temporary is left; after space is freed
+/// the same command writes what a bless on a roomy disk writes.
+#[test]
+fn bless_on_a_full_disk_leaves_each_reference_complete_old_or_new() {
+    let Some(fs) = Tmpfs::mount(
+        "bless_on_a_full_disk_leaves_each_reference_complete_old_or_new",
+        "256k",
+    ) else {
+        return;
+    };
+    let work = tempfile::tempdir().unwrap();
+    let old_cases = regression_cases(&work.path().join("old"), 60, 30);
+    let new_cases = regression_cases(&work.path().join("new"), 120, 100);
+    let reports = work.path().join("reports");
+
+    // What a bless on a roomy disk writes: the old references, then the new over them.
+    let roomy = work.path().join("roomy");
+    let o = bless(&old_cases, &roomy, &reports);
+    assert!(o.status.success(), "{}", text(&o));
+    let o = bless(&new_cases, &roomy, &reports);
+    assert!(o.status.success(), "{}", text(&o));
+    let expected = contents(&roomy);
+    assert_eq!(expected.len(), 3);
+
+    let refs = fs.path().join("reference");
+    let o = bless(&old_cases, &refs, &reports);
+    assert!(o.status.success(), "{}", text(&o));
+    let old = contents(&refs);
+    for (name, bytes) in &old {
+        assert!(
+            bytes.len() <= 4096 && expected[name].len() > 4096,
+            "{name}: the premise: an old reference takes one page, a new one two"
+        );
+    }
+
+    // Two free pages: the first new reference fits (and frees its old page), the second not.
+    let filler = fs.fill();
+    let f = std::fs::File::options().write(true).open(&filler).unwrap();
+    let len = f.metadata().unwrap().len();
+    f.set_len(len - 2 * 4096).unwrap();
+    drop(f);
+    let o = bless(&new_cases, &refs, &reports);
+    assert_disk_full_message(&o, &refs.display().to_string());
+    let now = contents(&refs);
+    assert_eq!(
+        now.keys().collect::<Vec<_>>(),
+        old.keys().collect::<Vec<_>>(),
+        "no temporary file is left, no reference is lost"
+    );
+    let mut rewritten = Vec::new();
+    for (name, bytes) in &now {
+        if undated(bytes) == undated(&expected[name]) {
+            rewritten.push(refs.join(name).display().to_string());
+        } else {
+            assert_eq!(
+                bytes, &old[name],
+                "{name} is neither the old nor the new reference"
+            );
+        }
+    }
+    assert_eq!(rewritten.len(), 1, "the premise: one of the three fitted");
+    let e = text(&o);
+    assert!(
+        e.contains(&format!(
+            "stored references rewritten before: {}",
+            rewritten[0]
+        )),
+        "the message says which reference was rewritten: {e}"
+    );
+
+    // Space freed: the same command finishes the bless.
+    std::fs::remove_file(filler).unwrap();
+    let o = bless(&new_cases, &refs, &reports);
+    assert!(o.status.success(), "{}", text(&o));
+    let now = contents(&refs);
+    assert_eq!(now.len(), 3);
+    for (name, bytes) in &now {
+        assert_eq!(undated(bytes), undated(&expected[name]), "{name}");
+    }
+}

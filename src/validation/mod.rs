@@ -304,9 +304,20 @@ pub fn run_suite(opts: &Options, progress: &dyn Progress) -> Result<SuiteReport,
                     let text =
                         serde_json::to_string_pretty(&new).expect("reference serialises") + "\n";
                     crate::output::write_atomic(&path, text.as_bytes()).map_err(|e| {
+                        // Each reference is written atomically: this one is as it was, those
+                        // listed are the new ones, every other is as it was.
+                        let written: Vec<&str> = blessed
+                            .iter()
+                            .filter_map(|b| b.split_once(": wrote ").map(|(_, p)| p))
+                            .collect();
+                        let written = if written.is_empty() {
+                            "no stored reference was rewritten".to_string()
+                        } else {
+                            format!("stored references rewritten before: {}", written.join(", "))
+                        };
                         ValidationError::Write {
                             path: path.clone(),
-                            message: e.to_string(),
+                            message: format!("{e}; this reference is left as it was; {written}"),
                         }
                     })?;
                     for ch in changes {
