@@ -415,3 +415,111 @@ fn bless_on_a_full_disk_leaves_each_reference_complete_old_or_new() {
         assert_eq!(undated(bytes), undated(&expected[name]), "{name}");
     }
 }
+
+fn report_sweep(dir: &Path, y: &str, out: &Path) -> Output {
+    granchain()
+        .args([
+            "report",
+            "sweep",
+            dir.to_str().unwrap(),
+            "--x",
+            "chain.gamma",
+        ])
+        .args(["--y", y, "--name", "figure", "--title", "gamma sweep"])
+        .args(["--out", out.to_str().unwrap()])
+        .output()
+        .unwrap()
+}
+
+/// Free `pages` pages of the file `fill` wrote (a tmpfs allocates whole pages).
+fn free_pages(filler: &Path, pages: u64) {
+    let f = std::fs::File::options().write(true).open(filler).unwrap();
+    let len = f.metadata().unwrap().len();
+    f.set_len(len.saturating_sub(pages * 4096)).unwrap();
+}
+
+/// `report sweep` redrawing a figure (SVG + PNG) on a full disk, then on a disk with room for
+/// the SVG only: exit 1 naming the file and the bytes, each file the complete old or the
+/// complete new figure, no temporary left; once space is freed the same command draws what it
+/// draws on a roomy disk, byte for byte.
+#[test]
+fn report_on_a_full_disk_leaves_each_figure_file_complete_old_or_new() {
+    let Some(fs) = Tmpfs::mount(
+        "report_on_a_full_disk_leaves_each_figure_file_complete_old_or_new",
+        "16m",
+    ) else {
+        return;
+    };
+    let work = tempfile::tempdir().unwrap();
+    let spec = spec(work.path(), 3);
+    let dir = fs.path().join("sweep");
+    let o = sweep(&[
+        "run",
+        spec.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let plots = dir.join("plots");
+    let (old_y, new_y) = ("max_velocity_11", "attenuation_11_61");
+
+    // The new figure as a roomy disk draws it.
+    let roomy = work.path().join("plots");
+    let o = report_sweep(&dir, new_y, &roomy);
+    assert!(o.status.success(), "{}", text(&o));
+    let expected = contents(&roomy);
+    let o = report_sweep(&dir, old_y, &plots);
+    assert!(o.status.success(), "{}", text(&o));
+    let old = contents(&plots);
+    assert_eq!(
+        old.keys().collect::<Vec<_>>(),
+        ["figure.png", "figure.svg"],
+        "{:?}",
+        old.keys().collect::<Vec<_>>()
+    );
+    for (name, bytes) in &old {
+        assert_ne!(bytes, &expected[name], "the premise: {name} changes with y");
+    }
+
+    // No room at all: the SVG does not fit; both files are the old ones.
+    let filler = fs.fill();
+    let o = report_sweep(&dir, new_y, &plots);
+    assert_disk_full_message(&o, &plots.join("figure.svg").display().to_string());
+    assert_eq!(
+        contents(&plots),
+        old,
+        "a failed report changed a file or left a temporary"
+    );
+
+    // Room for the new SVG (and a page), not for the PNG: the SVG is the new one, the PNG
+    // the old one, and the message names the PNG.
+    let svg_pages = expected["figure.svg"].len().div_ceil(4096) as u64;
+    assert!(
+        expected["figure.png"].len() as u64 > 4096 * (2 * svg_pages + 2),
+        "the premise: the PNG needs more than the room left once the SVG is written"
+    );
+    free_pages(&filler, svg_pages + 1);
+    let o = report_sweep(&dir, new_y, &plots);
+    assert_disk_full_message(&o, &plots.join("figure.png").display().to_string());
+    let now = contents(&plots);
+    assert_eq!(
+        now.len(),
+        2,
+        "a temporary is left: {:?}",
+        now.keys().collect::<Vec<_>>()
+    );
+    assert_eq!(
+        now["figure.svg"], expected["figure.svg"],
+        "the SVG is the new one"
+    );
+    assert_eq!(
+        now["figure.png"], old["figure.png"],
+        "the PNG is the old one"
+    );
+
+    // Space freed: the same command draws the figure a roomy disk draws.
+    std::fs::remove_file(filler).unwrap();
+    let o = report_sweep(&dir, new_y, &plots);
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(contents(&plots), expected);
+}

@@ -179,6 +179,19 @@ pub struct Figure {
     pub panel_size: (u32, u32),
 }
 
+/// The I/O error inside a bitmap backend's error, which prints only its nested debug form
+/// (`... ImageError(IoError(Custom { kind: Other, error: "No space left on device (os error
+/// 28)" }))`): the quoted message when there is one, else the whole text.
+fn io_reason(text: &str) -> String {
+    ["error: \"", "message: \""]
+        .iter()
+        .find_map(|k| {
+            let rest = &text[text.find(k)? + k.len()..];
+            Some(rest[..rest.find('"')?].to_string())
+        })
+        .unwrap_or_else(|| text.to_string())
+}
+
 impl Figure {
     /// Total size in pixels.
     pub fn size(&self) -> (u32, u32) {
@@ -202,27 +215,36 @@ impl Figure {
             self.render(&root)?;
             root.present().map_err(|e| e.to_string())?;
         }
-        crate::output::write_atomic(&dir.join(&svg_name), svg.as_bytes())
-            .map_err(|e| format!("{svg_name}: {e}"))?;
+        let svg_path = dir.join(&svg_name);
+        crate::output::write_atomic(&svg_path, svg.as_bytes())
+            .map_err(|e| format!("{}: {e}", svg_path.display()))?;
 
+        // The PNG is encoded into its temporary file by the bitmap backend (whose format
+        // follows the name's extension), then synced and renamed as every other result file
+        // (crate::output): a failed write leaves the PNG under its final name as it was.
         let png_name = format!("{}.png", self.stem);
+        let png_path = dir.join(&png_name);
         let tmp = dir.join(format!(".{}.tmp{}.png", self.stem, std::process::id()));
         let drawn = (|| {
             let root = BitMapBackend::new(&tmp, size).into_drawing_area();
             self.render(&root)?;
-            root.present().map_err(|e| e.to_string())
+            root.present().map_err(|e| io_reason(&e.to_string()))
         })();
-        // Synced before the rename, as every other result file (crate::output).
         let synced = drawn.and_then(|_| {
             std::fs::File::open(&tmp)
                 .and_then(|f| f.sync_all())
                 .map_err(|e| e.to_string())
         });
-        let moved = synced
-            .and_then(|_| std::fs::rename(&tmp, dir.join(&png_name)).map_err(|e| e.to_string()));
+        let moved =
+            synced.and_then(|_| std::fs::rename(&tmp, &png_path).map_err(|e| e.to_string()));
         if let Err(e) = moved {
+            let bytes = std::fs::metadata(&tmp).map(|m| m.len()).unwrap_or(0);
             let _ = std::fs::remove_file(&tmp);
-            return Err(format!("{png_name}: {e}"));
+            return Err(format!(
+                "{}: {e} after writing {bytes} bytes of the PNG; the file is left as it was \
+                 (the SVG {svg_name} is the new figure)",
+                png_path.display()
+            ));
         }
         Ok(vec![svg_name, png_name])
     }

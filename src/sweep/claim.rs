@@ -176,8 +176,13 @@ pub fn try_claim(dir: &Path, task: usize) -> std::io::Result<Claimed> {
             .open(&p)
         {
             Ok(mut f) => {
-                f.write_all(content.as_bytes())?;
-                f.sync_all()?;
+                // A claim that cannot be written (a full disk) is removed, not left empty
+                // for others to wait on until it looks abandoned.
+                if let Err(e) = f.write_all(content.as_bytes()).and_then(|_| f.sync_all()) {
+                    drop(f);
+                    let _ = std::fs::remove_file(&p);
+                    return Err(e);
+                }
                 return Ok(Claimed::Mine(Claim {
                     path: p,
                     content,
