@@ -259,12 +259,12 @@ fn signal(pid: u32, sig: &str) {
 fn a_hung_worker_taken_over_does_not_commit_when_it_wakes() {
     let tmp = tempfile::tempdir().unwrap();
     let spec = tmp.path().join("spec.toml");
-    // Three tasks of a few hundred ms each (a 1000-bead chain): a stop lands inside one.
+    // Three tasks of a few hundred ms each (a 600-bead chain): a stop lands inside one.
     std::fs::write(
         &spec,
-        "[base]\ninline = { chain = { beads = 1000 }, integrator = { dt = 5e-8 }, stop = { peak_passed_bead = 800 } }\n\
+        "[base]\ninline = { chain = { beads = 600 }, integrator = { dt = 5e-8 }, stop = { peak_passed_bead = 500 } }\n\
          [[axis]]\nkey = \"chain.gamma\"\nvalues = [0.3, 0.5, 0.7]\n\
-         [observables]\npeak_times = [700]\nmax_velocities = [21, 701]\nattenuation = [[21, 701]]\n",
+         [observables]\npeak_times = [400]\nmax_velocities = [21, 401]\nattenuation = [[21, 401]]\n",
     )
     .unwrap();
     let s = spec.to_str().unwrap();
@@ -305,6 +305,8 @@ fn a_hung_worker_taken_over_does_not_commit_when_it_wakes() {
             c.starts_with("hung-host ") && c.split_whitespace().nth(1) == Some(&pid.to_string())
         });
         if let Some((name, _)) = held {
+            // Past the claim's write and sync (ms on a loaded disk) and into the run.
+            std::thread::sleep(Duration::from_millis(100));
             signal(pid, "-STOP");
             let task: usize = name.trim_end_matches(".claim").parse().unwrap();
             let claimed = claims(&dir).contains_key(&name);
