@@ -362,9 +362,10 @@ mod tests {
             panic!()
         };
         let p = claim_path(d.path(), 2);
-        // The first holder's claim as another host sees it: a foreign host, silent for 120 s.
+        // The first holder's claim as another host sees it: a foreign host, silent for twice
+        // the heartbeat timeout.
         std::fs::write(&p, "other-host 1 1 t0\n").unwrap();
-        let old = SystemTime::now() - Duration::from_secs(120);
+        let old = SystemTime::now() - 2 * heartbeat_timeout();
         std::fs::File::options()
             .append(true)
             .open(&p)
