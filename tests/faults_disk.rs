@@ -523,3 +523,79 @@ fn report_on_a_full_disk_leaves_each_figure_file_complete_old_or_new() {
     assert!(o.status.success(), "{}", text(&o));
     assert_eq!(contents(&plots), expected);
 }
+
+/// `report study` redrawing a study directory's figure and table on a full disk: exit 1 (a
+/// failure of the run, not bad input) naming the file and the bytes, every file as it was and
+/// no temporary left; after space is freed the same command writes what it writes on a roomy
+/// disk.
+#[test]
+fn report_study_on_a_full_disk_exits_1_and_leaves_the_directory_as_it_was() {
+    let Some(fs) = Tmpfs::mount(
+        "report_study_on_a_full_disk_exits_1_and_leaves_the_directory_as_it_was",
+        "16m",
+    ) else {
+        return;
+    };
+    let work = tempfile::tempdir().unwrap();
+    let cfg = work.path().join("small.toml");
+    std::fs::write(&cfg, "[chain]\nbeads = 40\n[stop]\npeak_passed_bead = 30\n").unwrap();
+    // A small study (two methods, four settings each, a coarse reference): well under 1 s.
+    let study = |out: &Path| {
+        let o = granchain()
+            .args([
+                "study",
+                cfg.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+            ])
+            .args(["--methods", "velocity-verlet,rk4", "--max-points", "4"])
+            .args(["--ref-levels", "4", "--ref-tol", "1e-6"])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", text(&o));
+    };
+    let redraw = |dir: &Path| {
+        granchain()
+            .args(["report", "study", dir.to_str().unwrap(), "--title", "small"])
+            .output()
+            .unwrap()
+    };
+    // One study (its CPU times are measured, so a second study would draw another figure),
+    // redrawn on the tmpfs and, as copied, on a roomy disk.
+    let dir = fs.path().join("study");
+    study(&dir);
+    let before = contents(&dir);
+    let roomy = work.path().join("study");
+    std::fs::create_dir(&roomy).unwrap();
+    for (name, bytes) in &before {
+        std::fs::write(roomy.join(name), bytes).unwrap();
+    }
+    let o = redraw(&roomy);
+    assert!(o.status.success(), "{}", text(&o));
+    let expected = contents(&roomy);
+    assert!(expected.contains_key("which_method.md"));
+
+    let filler = fs.fill();
+    let o = redraw(&dir);
+    assert_disk_full_message(&o, &dir.join("work_precision.svg").display().to_string());
+    assert!(
+        contents(&dir) == before,
+        "a failed redraw changed a file or left a temporary: {:?}",
+        contents(&dir).keys().collect::<Vec<_>>()
+    );
+
+    std::fs::remove_file(filler).unwrap();
+    let o = redraw(&dir);
+    assert!(o.status.success(), "{}", text(&o));
+    let now = contents(&dir);
+    for name in [
+        "work_precision.svg",
+        "work_precision.png",
+        "which_method.md",
+    ] {
+        assert!(
+            now[name] == expected[name],
+            "{name} differs from a redraw on a roomy disk"
+        );
+    }
+}

@@ -84,8 +84,17 @@ pub fn command(a: ReportArgs) -> Result<(), Failure> {
                     .map(|n| n.to_string_lossy().into_owned())
                     .unwrap_or_default()
             });
-            let names =
-                crate::study::write::redraw(&s.dir, &title, &s.targets).map_err(Failure::input)?;
+            // A study directory that cannot be read is bad input (exit 2); a figure or table
+            // that cannot be written (a full disk) is a failure of the run (exit 1).
+            let which = s.dir.join("which_method.md").display().to_string();
+            let names = crate::study::write::redraw(&s.dir, &title, &s.targets).map_err(|e| {
+                use crate::study::StudyError;
+                match e {
+                    StudyError::Figure(_) => Failure::run(e),
+                    StudyError::Write { ref name, .. } if *name == which => Failure::run(e),
+                    e => Failure::input(e),
+                }
+            })?;
             for n in names {
                 println!("wrote {}", s.dir.join(n).display());
             }
