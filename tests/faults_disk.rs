@@ -290,3 +290,312 @@ fn sweep_on_a_full_disk_resumes_without_running_a_task_twice() {
         std::fs::read(reference.join("sweep.npy")).unwrap()
     );
 }
+
+/// Copies of the three regression cases (stored references), shortened: `beads` beads, peaks
+/// up to bead `to` (60 / 30: references of ~3 kB, one page each; 120 / 100: ~7 kB, two).
+fn regression_cases(dir: &Path, beads: usize, to: usize) -> PathBuf {
+    std::fs::create_dir_all(dir).unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("validation/cases");
+    for c in [
+        "regression-paper-chain",
+        "regression-paper-chain-gamma0.1",
+        "regression-paper-chain-gamma1",
+    ] {
+        let t = std::fs::read_to_string(root.join(format!("{c}.toml"))).unwrap();
+        let t = t
+            .replace("beads = 400", &format!("beads = {beads}"))
+            .replace(
+                "peak_passed_bead = 200",
+                &format!("peak_passed_bead = {to}"),
+            )
+            .replace("to_bead = 200", &format!("to_bead = {to}"));
+        std::fs::write(dir.join(format!("{c}.toml")), t).unwrap();
+    }
+    dir.to_path_buf()
+}
+
+fn bless(cases: &Path, references: &Path, reports: &Path) -> Output {
+    granchain()
+        .args(["validate", "--bless", "--cases", cases.to_str().unwrap()])
+        .args(["--references", references.to_str().unwrap()])
+        .args(["--reports", reports.to_str().unwrap()])
+        .output()
+        .unwrap()
+}
+
+/// A reference's bytes without its `date` line (a bless after midnight is otherwise equal).
+fn undated(bytes: &[u8]) -> String {
+    String::from_utf8(bytes.to_vec())
+        .unwrap()
+        .lines()
+        .filter(|l| !l.trim_start().starts_with("\"date\""))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// `validate --bless` rewriting stored references on a disk with room for one of them: exit
+/// 1 naming the reference that did not fit and the ones rewritten before it; each reference
+/// is the complete old or the complete new file, no temporary is left; after space is freed
+/// the same command writes what a bless on a roomy disk writes.
+#[test]
+fn bless_on_a_full_disk_leaves_each_reference_complete_old_or_new() {
+    let Some(fs) = Tmpfs::mount(
+        "bless_on_a_full_disk_leaves_each_reference_complete_old_or_new",
+        "256k",
+    ) else {
+        return;
+    };
+    let work = tempfile::tempdir().unwrap();
+    let old_cases = regression_cases(&work.path().join("old"), 60, 30);
+    let new_cases = regression_cases(&work.path().join("new"), 120, 100);
+    let reports = work.path().join("reports");
+
+    // What a bless on a roomy disk writes: the old references, then the new over them.
+    let roomy = work.path().join("roomy");
+    let o = bless(&old_cases, &roomy, &reports);
+    assert!(o.status.success(), "{}", text(&o));
+    let o = bless(&new_cases, &roomy, &reports);
+    assert!(o.status.success(), "{}", text(&o));
+    let expected = contents(&roomy);
+    assert_eq!(expected.len(), 3);
+
+    let refs = fs.path().join("reference");
+    let o = bless(&old_cases, &refs, &reports);
+    assert!(o.status.success(), "{}", text(&o));
+    let old = contents(&refs);
+    for (name, bytes) in &old {
+        assert!(
+            bytes.len() <= 4096 && expected[name].len() > 4096,
+            "{name}: the premise: an old reference takes one page, a new one two"
+        );
+    }
+
+    // Two free pages: the first new reference fits (and frees its old page), the second not.
+    let filler = fs.fill();
+    let f = std::fs::File::options().write(true).open(&filler).unwrap();
+    let len = f.metadata().unwrap().len();
+    f.set_len(len - 2 * 4096).unwrap();
+    drop(f);
+    let o = bless(&new_cases, &refs, &reports);
+    assert_disk_full_message(&o, &refs.display().to_string());
+    let now = contents(&refs);
+    assert_eq!(
+        now.keys().collect::<Vec<_>>(),
+        old.keys().collect::<Vec<_>>(),
+        "no temporary file is left, no reference is lost"
+    );
+    let mut rewritten = Vec::new();
+    for (name, bytes) in &now {
+        if undated(bytes) == undated(&expected[name]) {
+            rewritten.push(refs.join(name).display().to_string());
+        } else {
+            assert_eq!(
+                bytes, &old[name],
+                "{name} is neither the old nor the new reference"
+            );
+        }
+    }
+    assert_eq!(rewritten.len(), 1, "the premise: one of the three fitted");
+    let e = text(&o);
+    assert!(
+        e.contains(&format!(
+            "stored references rewritten before: {}",
+            rewritten[0]
+        )),
+        "the message says which reference was rewritten: {e}"
+    );
+
+    // Space freed: the same command finishes the bless.
+    std::fs::remove_file(filler).unwrap();
+    let o = bless(&new_cases, &refs, &reports);
+    assert!(o.status.success(), "{}", text(&o));
+    let now = contents(&refs);
+    assert_eq!(now.len(), 3);
+    for (name, bytes) in &now {
+        assert_eq!(undated(bytes), undated(&expected[name]), "{name}");
+    }
+}
+
+fn report_sweep(dir: &Path, y: &str, out: &Path) -> Output {
+    granchain()
+        .args([
+            "report",
+            "sweep",
+            dir.to_str().unwrap(),
+            "--x",
+            "chain.gamma",
+        ])
+        .args(["--y", y, "--name", "figure", "--title", "gamma sweep"])
+        .args(["--out", out.to_str().unwrap()])
+        .output()
+        .unwrap()
+}
+
+/// Free `pages` pages of the file `fill` wrote (a tmpfs allocates whole pages).
+fn free_pages(filler: &Path, pages: u64) {
+    let f = std::fs::File::options().write(true).open(filler).unwrap();
+    let len = f.metadata().unwrap().len();
+    f.set_len(len.saturating_sub(pages * 4096)).unwrap();
+}
+
+/// `report sweep` redrawing a figure (SVG + PNG) on a full disk, then on a disk with room for
+/// the SVG only: exit 1 naming the file and the bytes, each file the complete old or the
+/// complete new figure, no temporary left; once space is freed the same command draws what it
+/// draws on a roomy disk, byte for byte.
+#[test]
+fn report_on_a_full_disk_leaves_each_figure_file_complete_old_or_new() {
+    let Some(fs) = Tmpfs::mount(
+        "report_on_a_full_disk_leaves_each_figure_file_complete_old_or_new",
+        "16m",
+    ) else {
+        return;
+    };
+    let work = tempfile::tempdir().unwrap();
+    let spec = spec(work.path(), 3);
+    let dir = fs.path().join("sweep");
+    let o = sweep(&[
+        "run",
+        spec.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let plots = dir.join("plots");
+    let (old_y, new_y) = ("max_velocity_11", "attenuation_11_61");
+
+    // The new figure as a roomy disk draws it.
+    let roomy = work.path().join("plots");
+    let o = report_sweep(&dir, new_y, &roomy);
+    assert!(o.status.success(), "{}", text(&o));
+    let expected = contents(&roomy);
+    let o = report_sweep(&dir, old_y, &plots);
+    assert!(o.status.success(), "{}", text(&o));
+    let old = contents(&plots);
+    assert_eq!(
+        old.keys().collect::<Vec<_>>(),
+        ["figure.png", "figure.svg"],
+        "{:?}",
+        old.keys().collect::<Vec<_>>()
+    );
+    for (name, bytes) in &old {
+        assert_ne!(bytes, &expected[name], "the premise: {name} changes with y");
+    }
+
+    // No room at all: the SVG does not fit; both files are the old ones.
+    let filler = fs.fill();
+    let o = report_sweep(&dir, new_y, &plots);
+    assert_disk_full_message(&o, &plots.join("figure.svg").display().to_string());
+    assert_eq!(
+        contents(&plots),
+        old,
+        "a failed report changed a file or left a temporary"
+    );
+
+    // Room for the new SVG (and a page), not for the PNG: the SVG is the new one, the PNG
+    // the old one, and the message names the PNG.
+    let svg_pages = expected["figure.svg"].len().div_ceil(4096) as u64;
+    assert!(
+        expected["figure.png"].len() as u64 > 4096 * (2 * svg_pages + 2),
+        "the premise: the PNG needs more than the room left once the SVG is written"
+    );
+    free_pages(&filler, svg_pages + 1);
+    let o = report_sweep(&dir, new_y, &plots);
+    assert_disk_full_message(&o, &plots.join("figure.png").display().to_string());
+    let now = contents(&plots);
+    assert_eq!(
+        now.len(),
+        2,
+        "a temporary is left: {:?}",
+        now.keys().collect::<Vec<_>>()
+    );
+    assert_eq!(
+        now["figure.svg"], expected["figure.svg"],
+        "the SVG is the new one"
+    );
+    assert_eq!(
+        now["figure.png"], old["figure.png"],
+        "the PNG is the old one"
+    );
+
+    // Space freed: the same command draws the figure a roomy disk draws.
+    std::fs::remove_file(filler).unwrap();
+    let o = report_sweep(&dir, new_y, &plots);
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(contents(&plots), expected);
+}
+
+/// `report study` redrawing a study directory's figure and table on a full disk: exit 1 (a
+/// failure of the run, not bad input) naming the file and the bytes, every file as it was and
+/// no temporary left; after space is freed the same command writes what it writes on a roomy
+/// disk.
+#[test]
+fn report_study_on_a_full_disk_exits_1_and_leaves_the_directory_as_it_was() {
+    let Some(fs) = Tmpfs::mount(
+        "report_study_on_a_full_disk_exits_1_and_leaves_the_directory_as_it_was",
+        "16m",
+    ) else {
+        return;
+    };
+    let work = tempfile::tempdir().unwrap();
+    let cfg = work.path().join("small.toml");
+    std::fs::write(&cfg, "[chain]\nbeads = 40\n[stop]\npeak_passed_bead = 30\n").unwrap();
+    // A small study (two methods, four settings each, a coarse reference): well under 1 s.
+    let study = |out: &Path| {
+        let o = granchain()
+            .args([
+                "study",
+                cfg.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+            ])
+            .args(["--methods", "velocity-verlet,rk4", "--max-points", "4"])
+            .args(["--ref-levels", "4", "--ref-tol", "1e-6"])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", text(&o));
+    };
+    let redraw = |dir: &Path| {
+        granchain()
+            .args(["report", "study", dir.to_str().unwrap(), "--title", "small"])
+            .output()
+            .unwrap()
+    };
+    // One study (its CPU times are measured, so a second study would draw another figure),
+    // redrawn on the tmpfs and, as copied, on a roomy disk.
+    let dir = fs.path().join("study");
+    study(&dir);
+    let before = contents(&dir);
+    let roomy = work.path().join("study");
+    std::fs::create_dir(&roomy).unwrap();
+    for (name, bytes) in &before {
+        std::fs::write(roomy.join(name), bytes).unwrap();
+    }
+    let o = redraw(&roomy);
+    assert!(o.status.success(), "{}", text(&o));
+    let expected = contents(&roomy);
+    assert!(expected.contains_key("which_method.md"));
+
+    let filler = fs.fill();
+    let o = redraw(&dir);
+    assert_disk_full_message(&o, &dir.join("work_precision.svg").display().to_string());
+    assert!(
+        contents(&dir) == before,
+        "a failed redraw changed a file or left a temporary: {:?}",
+        contents(&dir).keys().collect::<Vec<_>>()
+    );
+
+    std::fs::remove_file(filler).unwrap();
+    let o = redraw(&dir);
+    assert!(o.status.success(), "{}", text(&o));
+    let now = contents(&dir);
+    for name in [
+        "work_precision.svg",
+        "work_precision.png",
+        "which_method.md",
+    ] {
+        assert!(
+            now[name] == expected[name],
+            "{name} differs from a redraw on a roomy disk"
+        );
+    }
+}
