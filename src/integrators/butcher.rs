@@ -237,8 +237,12 @@ impl FixedScheme for RkScheme {
             let (vs_done, vs_rest) = self.vs.split_at_mut(i);
             // X_i = x + h a_i0 v + sum_k h a_ik V_k, V_i = v + h a_i0 a + sum_k h a_ik A_k.
             let (mut tx, mut tv) = (Terms::new(), Terms::new());
-            tx.push(h * row[0], v0);
-            tv.push(h * row[0], a0);
+            // A zero weight adds nothing but a pass over a row (classical RK4's stages 3
+            // and 4 have a_i0 = 0): skipped, as the other zero weights are.
+            if row[0] != 0.0 {
+                tx.push(h * row[0], v0);
+                tv.push(h * row[0], a0);
+            }
             for k in 1..i {
                 let w = h * row[k];
                 if w != 0.0 {
