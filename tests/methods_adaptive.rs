@@ -171,6 +171,7 @@ fn two_body_new_methods() {
             let observe = Observe {
                 contacts: vec![0],
                 invariants_every: 16,
+                invariants_interval: None,
                 ..Default::default()
             };
             let stop = Stop {

@@ -44,6 +44,7 @@ fn observe() -> Observe {
     Observe {
         peak_threshold: 1e-3,
         invariants_every: 1,
+        invariants_interval: None,
         contacts: vec![0],
         ..Default::default()
     }

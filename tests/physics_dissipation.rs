@@ -565,6 +565,7 @@ fn random_damped_chains_lose_energy_and_keep_momentum() {
             let dt = 0.05 / omega;
             let observe = Observe {
                 invariants_every: 1,
+                invariants_interval: None,
                 peak_threshold: 1e-3,
                 limits: Default::default(),
                 ..Default::default()

@@ -78,6 +78,7 @@ fn two_body_collision_every_method() {
             let observe = Observe {
                 contacts: vec![0],
                 invariants_every: 16,
+                invariants_interval: None,
                 ..Default::default()
             };
             let stop = Stop {

@@ -348,7 +348,7 @@ pub static KEYS: &[Key] = &[
     key!("observe", "contacts", observe.contacts, doc: "follow these contacts (1-based; contact j is between beads j and j+1)",
         unit: "", default: DefaultValue::EmptyList, allowed: "a list of integers in 1..N-1 (contact j joins beads j, j+1)", check: Contact),
     key!("observe", "invariants_every", observe.invariants_every,
-        doc: "sample energy and momentum every this many steps (default 16 for fixed-step methods, 1 for adaptive ones)",
+        doc: "sample energy and momentum every this many steps (default 16 for fixed-step methods; adaptive ones sample every half collision time unless this is set)",
         unit: "steps", default: DefaultValue::None, allowed: "an integer >= 1 (steps)", check: AtLeast(1, "steps")),
     key!("observe", "overlap_limit", observe.overlap_limit, doc: "stop when an overlap exceeds this fraction of the bead radius",
         unit: "", default: DefaultValue::Float(0.1), allowed: "a number > 0 (fraction of the radius)", check: Positive("fraction of the radius")),

@@ -8,9 +8,11 @@ use super::keys;
 use super::{ChainKind, Config};
 use crate::chain::{Chain, ChainBuilder, Material};
 use crate::error::{ConfigErrors, InvalidValue};
+use crate::integrators::scales::CollisionScales;
 use crate::integrators::{self, MethodEntry, Settings};
 use crate::observe::invariants::Limits;
 use crate::observe::Observe;
+use crate::state::State;
 
 /// A config that has been checked: everything a run needs.
 pub struct Resolved {
@@ -85,6 +87,15 @@ impl Config {
         let method = method.unwrap();
         let max_speed = velocities.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let default_every = if method.info.adaptive { 1 } else { 16 };
+        // Adaptive methods sample the invariants by time unless steps are asked for
+        // (src/observe/invariants.rs): every half collision time of the striker.
+        let invariants_interval = if method.info.adaptive && ob.invariants_every.is_none() {
+            let c = chain.as_ref().expect("checked above");
+            let s0 = State::at_rest_with_velocities(c, velocities.clone());
+            Some(0.5 * CollisionScales::of(c, &s0).time())
+        } else {
+            None
+        };
         Ok(Resolved {
             chain: chain.unwrap(),
             method,
@@ -105,6 +116,7 @@ impl Config {
                 series_interval: ob.series_interval,
                 contacts: ob.contacts.iter().map(|c| c - 1).collect(),
                 invariants_every: ob.invariants_every.unwrap_or(default_every),
+                invariants_interval: invariants_interval,
                 limits: Limits {
                     overlap: ob.overlap_limit,
                     energy_error: ob.energy_error_limit,

@@ -6,6 +6,13 @@
 //! at the default interval of 16 steps a pulse takes thousands of steps to cross one contact,
 //! so the sampled maximum is close to the true one.
 //!
+//! Or sampled by time (`interval`): at the end of the first accepted step at or after each
+//! multiple of the interval. The adaptive methods sample so by default, every half collision
+//! time (`delta_max / 2v`, [`crate::integrators::scales`]): their steps shrink with the
+//! tolerance, and a per-step sample (as costly as one of the five or so evaluations of a step)
+//! would add a quarter to their cost at the tolerances where they are meant to win, while the
+//! energy error, an accumulated drift, changes on the scale of a collision.
+//!
 //! No result file: the summaries go to `summary.json`.
 
 use super::{Observe, Observer, StepView};
@@ -59,8 +66,12 @@ pub struct InvariantSummary {
 /// Energy and momentum observer, with the run's health checks.
 #[derive(Debug, Clone)]
 pub struct Invariants {
-    /// Sample every this many accepted steps.
+    /// Sample every this many accepted steps (when `interval` is `None`).
     pub every: u64,
+    /// Sample at the first accepted step ending at or after each multiple of this, s.
+    pub interval: Option<f64>,
+    /// Time of the next sample by `interval`.
+    next_sample: f64,
     limits: Limits,
     initial_energy: f64,
     initial_momentum: f64,
@@ -131,7 +142,9 @@ impl Dissipated {
 
 /// Registration: invariants and health checks are part of every run.
 pub fn register(_chain: &Chain, o: &Observe) -> Option<Box<dyn Observer>> {
-    Some(Box::new(Invariants::new(o.invariants_every, o.limits)))
+    let mut inv = Invariants::new(o.invariants_every, o.limits);
+    inv.interval = o.invariants_interval.filter(|d| d.is_finite() && *d > 0.0);
+    Some(Box::new(inv))
 }
 
 impl Invariants {
@@ -146,6 +159,8 @@ impl Invariants {
         };
         Invariants {
             every: every.max(1),
+            interval: None,
+            next_sample: 0.0,
             limits,
             initial_energy: 0.0,
             initial_momentum: 0.0,
@@ -158,6 +173,9 @@ impl Invariants {
 
     /// Record the initial energy and momentum.
     pub fn begin(&mut self, chain: &Chain, s: &State) {
+        if let Some(d) = self.interval {
+            self.next_sample = ((s.t / d).floor() + 1.0) * d;
+        }
         self.initial_energy = chain.energy(&s.x, &s.v);
         self.initial_momentum = chain.momentum(&s.v);
         let abs_p: f64 = chain.mass.iter().zip(&s.v).map(|(m, v)| m * v.abs()).sum();
@@ -239,7 +257,18 @@ impl Observer for Invariants {
         if let Some(d) = &mut self.dissipation {
             d.step(chain, view.prev, view.cur);
         }
-        if view.step.is_multiple_of(self.every) && !view.interpolated {
+        if view.interpolated {
+            return Ok(());
+        }
+        let due = match self.interval {
+            None => view.step.is_multiple_of(self.every),
+            Some(_) => view.cur.t >= self.next_sample,
+        };
+        if due {
+            if let Some(d) = self.interval {
+                // The next multiple of d after this step's end (one sample per step at most).
+                self.next_sample = ((view.cur.t / d).floor() + 1.0) * d;
+            }
             self.sample(chain, view.cur, view.step, view.active)?;
         }
         Ok(())

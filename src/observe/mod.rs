@@ -48,6 +48,9 @@ pub struct Observe {
     pub contacts: Vec<usize>,
     /// Sample energy and momentum every this many steps.
     pub invariants_every: u64,
+    /// Sample them by time instead: at the end of the first accepted step at or after each
+    /// multiple of this interval, s (`invariants_every` is then not used).
+    pub invariants_interval: Option<f64>,
     /// Health limits beyond which a run is stopped.
     pub limits: Limits,
 }

@@ -161,6 +161,7 @@ pub fn arrival(p: &Problem, setting: &Setting, bead: usize) -> Result<f64, Study
     let observe = Observe {
         peak_threshold: p.peak_threshold,
         invariants_every: 1 << 20,
+        invariants_interval: None,
         limits: p.limits,
         ..Observe::default()
     };

@@ -172,6 +172,7 @@ pub fn measure(problem: &Problem, setting: &Setting) -> Result<Measurement, RunE
     let observe = Observe {
         peak_threshold: problem.peak_threshold,
         invariants_every: if setting.method.info.adaptive { 1 } else { 16 },
+        invariants_interval: None,
         limits: problem.limits,
         ..Observe::default()
     };

@@ -467,6 +467,7 @@ fn rerun(chain: &Chain, v0: &[f64], dt: f64, steps: &[u64]) -> Result<Vec<State>
     let observe = Observe {
         peak_threshold: f64::INFINITY,
         invariants_every: u64::MAX,
+        invariants_interval: None,
         limits: crate::observe::invariants::Limits {
             overlap: f64::INFINITY,
             energy_error: f64::INFINITY,

@@ -168,6 +168,7 @@ pub fn observe() -> Observe {
     Observe {
         peak_threshold: 1e-3,
         invariants_every: 1,
+        invariants_interval: None,
         ..Default::default()
     }
 }
