@@ -109,15 +109,21 @@ pub enum PreflightError {
         /// Bytes of memory available now.
         available_bytes: f64,
     },
-    /// A fixed step above the refusal limit of [`crate::stability::dt_refusal_limit`].
+    /// A fixed step above the method's refusal limit,
+    /// [`crate::stability::dt_refusal_limit_for`].
     #[error(
-        "integrator.dt = {dt:?}: far above the stability limit of this chain (refused above 4/omega_max = {limit:.3e} s, \
-         omega_max = {omega_max:.4e} rad/s from the striker's collision); use a smaller dt or an adaptive method, or pass --force to run anyway"
+        "integrator.dt = {dt:?}: far above the stability limit of {method} on this chain (refused above 2 z/omega_max = {limit:.3e} s, \
+         twice its linear stability interval z = {interval:.3} at omega_max = {omega_max:.4e} rad/s from the striker's collision); \
+         use a smaller dt or an adaptive method, or pass --force to run anyway"
     )]
     Unstable {
         /// The requested step, s.
         dt: f64,
-        /// The refusal limit `4 / omega_max`, s.
+        /// The method.
+        method: &'static str,
+        /// Its linear stability interval `h omega` (2 for velocity Verlet).
+        interval: f64,
+        /// The refusal limit `2 interval / omega_max`, s.
         limit: f64,
         /// The highest angular frequency estimate, rad/s.
         omega_max: f64,
@@ -221,16 +227,20 @@ pub fn mem_available() -> Option<f64> {
     Some(kb * 1024.0)
 }
 
-/// Refuse a fixed step far above the stability limit ([`crate::stability`]); adaptive
-/// methods choose their own steps and are never refused.
+/// Refuse a fixed step far above the method's own stability limit ([`crate::stability`]):
+/// twice its linear stability interval, so velocity Verlet at `4 / omega_max` and Yoshida's
+/// eighth-order composition already at about `1.6 / omega_max`; adaptive methods choose their
+/// own steps and are never refused.
 pub fn check_stability(r: &Resolved) -> Result<(), PreflightError> {
     if r.method.info.adaptive {
         return Ok(());
     }
-    let limit = crate::stability::dt_refusal_limit(&r.chain, &r.velocities);
+    let limit = crate::stability::dt_refusal_limit_for(r.method, &r.chain, &r.velocities);
     if r.settings.dt > limit {
         return Err(PreflightError::Unstable {
             dt: r.settings.dt,
+            method: r.method.info.name,
+            interval: crate::stability::stability_interval(&r.method.scheme).unwrap_or(2.0),
             limit,
             omega_max: crate::stability::omega_max(&r.chain, &r.velocities),
         });
