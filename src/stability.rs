@@ -100,9 +100,9 @@ pub fn oscillator_map(scheme: &Scheme, z: f64) -> Option<[[f64; 2]; 2]> {
                     fs[i] = -xi;
                 }
                 let (mut x1, mut v1) = (x + z * v, v);
-                for i in 0..s {
-                    x1 += z * z * t.bbar[i] * fs[i];
-                    v1 += z * t.b[i] * fs[i];
+                for ((&bb, &b), &f) in t.bbar.iter().zip(&t.b).zip(&fs) {
+                    x1 += z * z * bb * f;
+                    v1 += z * b * f;
                 }
                 (x1, v1)
             })

@@ -116,7 +116,7 @@ impl Config {
                 series_interval: ob.series_interval,
                 contacts: ob.contacts.iter().map(|c| c - 1).collect(),
                 invariants_every: ob.invariants_every.unwrap_or(default_every),
-                invariants_interval: invariants_interval,
+                invariants_interval,
                 limits: Limits {
                     overlap: ob.overlap_limit,
                     energy_error: ob.energy_error_limit,
