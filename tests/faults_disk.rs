@@ -599,3 +599,67 @@ fn report_study_on_a_full_disk_exits_1_and_leaves_the_directory_as_it_was() {
         );
     }
 }
+
+fn reproduce(out: &Path, dt: &str) -> Output {
+    granchain()
+        .args(["reproduce", "huang2014", "--method", "pefrl", "--dt", dt])
+        .args(["--out", out.to_str().unwrap()])
+        .output()
+        .unwrap()
+}
+
+/// `reproduce` on a full disk (the paper's study at a coarse pefrl step, 20 files, 3.3 MB):
+/// exit 1 naming the file and the bytes; every file of the earlier reproduction complete and
+/// old or complete and new, nothing else left (no temporaries); after space is freed the same
+/// command finishes and writes what it writes on a roomy disk.
+#[test]
+fn reproduce_on_a_full_disk_leaves_each_file_complete_old_or_new_and_reruns() {
+    let Some(fs) = Tmpfs::mount(
+        "reproduce_on_a_full_disk_leaves_each_file_complete_old_or_new_and_reruns",
+        "16m",
+    ) else {
+        return;
+    };
+    let work = tempfile::tempdir().unwrap();
+    // What the new reproduction writes on a roomy disk, and an older one at another step.
+    let roomy = work.path().join("roomy");
+    let o = reproduce(&roomy, "2e-6");
+    assert!(o.status.success(), "{}", text(&o));
+    let expected = contents(&roomy);
+    let out = fs.path().join("huang2014");
+    let o = reproduce(&out, "3e-6");
+    assert!(o.status.success(), "{}", text(&o));
+    let old = contents(&out);
+    assert_eq!(
+        old.keys().collect::<Vec<_>>(),
+        expected.keys().collect::<Vec<_>>(),
+        "the premise: both reproductions write the same files"
+    );
+    assert!(
+        old.iter().filter(|(k, v)| expected[*k] != **v).count() >= 10,
+        "the premise: most files change with the step"
+    );
+
+    let filler = fs.fill();
+    let o = reproduce(&out, "2e-6");
+    assert_disk_full_message(&o, &out.display().to_string());
+    let now = contents(&out);
+    assert_eq!(
+        now.keys().collect::<Vec<_>>(),
+        old.keys().collect::<Vec<_>>(),
+        "a failed reproduction left a temporary or lost a file"
+    );
+    for (name, bytes) in &now {
+        assert!(
+            bytes == &old[name] || bytes == &expected[name],
+            "{name} is neither the old file nor the new one ({} bytes)",
+            bytes.len()
+        );
+    }
+
+    // Space freed: the same command finishes, with what a roomy disk gets.
+    std::fs::remove_file(filler).unwrap();
+    let o = reproduce(&out, "2e-6");
+    assert!(o.status.success(), "{}", text(&o));
+    assert_eq!(contents(&out), expected);
+}
