@@ -132,7 +132,8 @@ fn spectral_radius(m: [[f64; 2]; 2]) -> f64 {
 /// `(0, z]` (a symplectic map has determinant 1 and is stable while `|trace| < 2`; RK4's
 /// map shrinks below `2 sqrt 2`). 2 for velocity Verlet, `2 sqrt 2` for classical RK4, about
 /// 1.57 for Forest-Ruth and 0.8 for Yoshida's eighth-order composition, whose inner substeps
-/// reach 2.45 h. `None` for adaptive and table-less methods.
+/// reach 2.45 h. A composition may be stable again beyond a band of instability (yoshida6
+/// at 1.1 z); `z` is where the first band begins. `None` for adaptive and table-less methods.
 pub fn stability_interval(scheme: &Scheme) -> Option<f64> {
     let unstable = |z: f64| spectral_radius(oscillator_map(scheme, z).unwrap()) > 1.0 + 1e-9;
     oscillator_map(scheme, 0.0)?;
