@@ -642,6 +642,12 @@ fn sacct_output_parses_to_the_states_scontrol_gives() {
         exit: exit.into(),
         from_sacct: true,
     };
+    // Seen on this cluster for a few seconds after an array (job 153, 4 indices: 0 cancelled,
+    // 1 killed) ended: only the task that carries the array's own id, listed as a bare job.
+    // It says nothing of indices 0-2, so nothing is read from it (and `states` asks again),
+    // where reading it as the whole array had reported every index COMPLETED.
+    let transient = "153|COMPLETED|0:0\n153.batch|COMPLETED|0:0\n";
+    assert!(parse_sacct(transient, "153", 4).is_empty());
     assert_eq!(
         m,
         [

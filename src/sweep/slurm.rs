@@ -460,7 +460,11 @@ fn sacct_indices(id: &str, job: &str) -> Option<Vec<usize>> {
 /// whose exit code is the script's: the allocation line of a cancelled index says `0:0`, its
 /// batch step `0:15`, as scontrol's `ExitCode` does. Other steps (`.extern`, `.0` of an srun)
 /// are not the script's and are left out. An array cancelled before slurmctld split it has one
-/// line `41`, the state of every index without a line of its own.
+/// line `41`, the state of every index without a line of its own; only a `CANCELLED` line is
+/// read so. Array index tasks run under job ids of their own, and the last one to start takes
+/// the array's id: for a moment after the array ends, slurmdbd may list that task as the bare
+/// `41` with its own state (seen: `41|COMPLETED|0:0` while the others had no line yet), which
+/// says nothing of the other indices, so those stay unknown and are asked for again.
 pub fn parse_sacct(text: &str, job: &str, indices: usize) -> BTreeMap<usize, IndexState> {
     let mut m: BTreeMap<usize, IndexState> = BTreeMap::new();
     let mut batch: BTreeMap<usize, String> = BTreeMap::new();
@@ -480,7 +484,7 @@ pub fn parse_sacct(text: &str, job: &str, indices: usize) -> BTreeMap<usize, Ind
             from_sacct: true,
         };
         match (sacct_indices(id, job), step) {
-            (None, None) if id == job => whole = Some(st),
+            (None, None) if id == job && st.state == "CANCELLED" => whole = Some(st),
             (Some(ids), None) => {
                 for i in ids {
                     m.insert(i, st.clone());
@@ -519,8 +523,10 @@ fn states(job: &str, indices: usize) -> BTreeMap<usize, IndexState> {
         }
     }
     // slurmctld sends an index's end to slurmdbd a moment after it ends: until then sacct may
-    // still say RUNNING. Asked again for up to 30 s while it knows the job but not yet the
-    // end of every index; an empty answer (accounting off, or no record) is not waited for.
+    // still say RUNNING, or list only the task that carries the array's own id, as a bare
+    // job (parse_sacct). Asked again for up to 60 s while it has some record of the job but
+    // not yet the end of every index; an empty answer (accounting off, or no record) is not
+    // waited for.
     let t0 = Instant::now();
     loop {
         let Ok(t) = run_cmd(
@@ -531,7 +537,7 @@ fn states(job: &str, indices: usize) -> BTreeMap<usize, IndexState> {
         };
         let m = parse_sacct(&t, job, indices);
         let settled = m.len() >= indices && m.values().all(IndexState::is_final);
-        if settled || m.is_empty() || t0.elapsed() > Duration::from_secs(30) {
+        if settled || t.trim().is_empty() || t0.elapsed() > Duration::from_secs(60) {
             return m;
         }
         std::thread::sleep(Duration::from_millis(200));
