@@ -114,8 +114,8 @@ pub fn oscillator_map(scheme: &Scheme, z: f64) -> Option<[[f64; 2]; 2]> {
     Some([[a, b], [c, d]])
 }
 
-/// Spectral radius of a real 2x2 matrix.
-fn spectral_radius(m: [[f64; 2]; 2]) -> f64 {
+/// Spectral radius of a real 2x2 matrix (of [`oscillator_map`]: above 1, the step grows).
+pub fn spectral_radius(m: [[f64; 2]; 2]) -> f64 {
     let (tr, det) = (m[0][0] + m[1][1], m[0][0] * m[1][1] - m[0][1] * m[1][0]);
     let disc = tr * tr / 4.0 - det;
     if disc >= 0.0 {

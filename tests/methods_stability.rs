@@ -10,7 +10,7 @@ mod common;
 
 use common::*;
 use granchain::chain::ChainBuilder;
-use granchain::stability::{oscillator_map, stability_interval};
+use granchain::stability::{oscillator_map, spectral_radius, stability_interval};
 use granchain::state::State;
 
 #[test]
@@ -35,16 +35,7 @@ fn each_engine_is_bounded_below_its_interval_and_grows_above_it() {
             continue;
         };
         // The most unstable step of the map in (z, 1.2 z]: its spectral radius per step.
-        let radius = |zz: f64| {
-            let m = oscillator_map(&m.scheme, zz).unwrap();
-            let (tr, det) = (m[0][0] + m[1][1], m[0][0] * m[1][1] - m[0][1] * m[1][0]);
-            let disc = tr * tr / 4.0 - det;
-            if disc >= 0.0 {
-                (tr.abs() / 2.0 + disc.sqrt()).abs()
-            } else {
-                det.sqrt()
-            }
-        };
+        let radius = |zz: f64| spectral_radius(oscillator_map(&m.scheme, zz).unwrap());
         let (z_bad, rho) = (1..=200)
             .map(|k| z * (1.0 + 0.2 * k as f64 / 200.0))
             .map(|zz| (zz, radius(zz)))

@@ -26,6 +26,22 @@ fn granchain() -> Command {
     Command::new(env!("CARGO_BIN_EXE_granchain"))
 }
 
+/// `granchain sweep run SPEC --out DIR --jobs 2`: the local run a SLURM run is compared with.
+fn local_sweep(spec: &str, out: &Path) -> Output {
+    granchain()
+        .args([
+            "sweep",
+            "run",
+            spec,
+            "--out",
+            out.to_str().unwrap(),
+            "--jobs",
+            "2",
+        ])
+        .output()
+        .unwrap()
+}
+
 fn text(o: &Output) -> String {
     format!(
         "{}{}",
@@ -59,18 +75,7 @@ fn slurm_job_array_matches_local_sweep() {
     let s = spec.to_str().unwrap();
     let local = tmp.path().join("local");
     let t0 = Instant::now();
-    let o = granchain()
-        .args([
-            "sweep",
-            "run",
-            s,
-            "--out",
-            local.to_str().unwrap(),
-            "--jobs",
-            "2",
-        ])
-        .output()
-        .unwrap();
+    let o = local_sweep(s, &local);
     let t_local = t0.elapsed().as_secs_f64();
     assert!(o.status.success(), "{}", text(&o));
 
@@ -254,18 +259,7 @@ fn cancel_and_kill_then_retry(skip_scontrol: bool) {
     let s = spec.to_str().unwrap();
     let chunks: [Vec<usize>; 4] = [vec![0, 1], vec![2, 3], vec![4, 5], vec![6, 7]];
     let local = tmp.path().join("local");
-    let o = granchain()
-        .args([
-            "sweep",
-            "run",
-            s,
-            "--out",
-            local.to_str().unwrap(),
-            "--jobs",
-            "2",
-        ])
-        .output()
-        .unwrap();
+    let o = local_sweep(s, &local);
     assert!(o.status.success(), "{}", text(&o));
 
     let remote = tmp.path().join("slurm");

@@ -140,6 +140,11 @@ impl Dissipated {
     }
 }
 
+/// The first multiple of `d` after `t`: the time of the next sample by interval.
+fn next_multiple(t: f64, d: f64) -> f64 {
+    ((t / d).floor() + 1.0) * d
+}
+
 /// Registration: invariants and health checks are part of every run.
 pub fn register(_chain: &Chain, o: &Observe) -> Option<Box<dyn Observer>> {
     let mut inv = Invariants::new(o.invariants_every, o.limits);
@@ -174,7 +179,7 @@ impl Invariants {
     /// Record the initial energy and momentum.
     pub fn begin(&mut self, chain: &Chain, s: &State) {
         if let Some(d) = self.interval {
-            self.next_sample = ((s.t / d).floor() + 1.0) * d;
+            self.next_sample = next_multiple(s.t, d);
         }
         self.initial_energy = chain.energy(&s.x, &s.v);
         self.initial_momentum = chain.momentum(&s.v);
@@ -266,8 +271,8 @@ impl Observer for Invariants {
         };
         if due {
             if let Some(d) = self.interval {
-                // The next multiple of d after this step's end (one sample per step at most).
-                self.next_sample = ((view.cur.t / d).floor() + 1.0) * d;
+                // One sample per step at most.
+                self.next_sample = next_multiple(view.cur.t, d);
             }
             self.sample(chain, view.cur, view.step, view.active)?;
         }
