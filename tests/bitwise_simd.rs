@@ -407,7 +407,7 @@ fn prefix_force_kernel_is_bitwise_the_full_one() {
 #[allow(clippy::needless_range_loop)]
 #[test]
 fn runge_kutta_engines_are_bitwise_the_textbook_passes() {
-    use granchain::integrators::butcher::{RkMethod, RknMethod};
+    use granchain::integrators::butcher::{ButcherTableau, RkMethod, RknMethod};
     use granchain::integrators::{rk4, rkn4};
     const STEPS: usize = 300;
     let dt = 1e-7;
@@ -425,58 +425,66 @@ fn runge_kutta_engines_are_bitwise_the_textbook_passes() {
             }
             cur
         };
-        // Runge-Kutta 4 on (x, v)' = (v, a(x)).
-        let tab = rk4::tableau();
-        let st = tab.b.len();
-        let mut p = messy.clone();
-        let (mut vs, mut fs) = (vec![vec![0.0; n]; st], vec![vec![0.0; n]; st]);
-        for k in 0..STEPS {
-            let h = (k + 1) as f64 * dt - k as f64 * dt;
-            let mut x = vec![0.0; n];
-            for i in 1..st {
-                for j in 0..n {
-                    x[j] = p.x[j] + h * tab.a[i][0] * p.v[j];
-                    vs[i][j] = p.v[j] + h * tab.a[i][0] * p.a[j];
+        // Runge-Kutta 4 on (x, v)' = (v, a(x)), one pass per stage at AVX2 and AVX-512, and
+        // Kutta's 3/8 rule, whose full rows have no one-pass kernel (the passes at every level).
+        let three_eighths = ButcherTableau::explicit(
+            vec![
+                vec![],
+                vec![1.0 / 3.0],
+                vec![-1.0 / 3.0, 1.0],
+                vec![1.0, -1.0, 1.0],
+            ],
+            vec![1.0 / 8.0, 3.0 / 8.0, 3.0 / 8.0, 1.0 / 8.0],
+        );
+        for tab in [rk4::tableau(), three_eighths] {
+            let st = tab.b.len();
+            let mut p = messy.clone();
+            let (mut vs, mut fs) = (vec![vec![0.0; n]; st], vec![vec![0.0; n]; st]);
+            for k in 0..STEPS {
+                let h = (k + 1) as f64 * dt - k as f64 * dt;
+                let mut x = vec![0.0; n];
+                for i in 1..st {
+                    for j in 0..n {
+                        x[j] = p.x[j] + h * tab.a[i][0] * p.v[j];
+                        vs[i][j] = p.v[j] + h * tab.a[i][0] * p.a[j];
+                    }
+                    for q in 1..i {
+                        let w = h * tab.a[i][q];
+                        if w != 0.0 {
+                            for j in 0..n {
+                                x[j] += w * vs[q][j];
+                                vs[i][j] += w * fs[q][j];
+                            }
+                        }
+                    }
+                    chain.accelerations(&x, &mut fs[i]);
                 }
-                for q in 1..i {
-                    let w = h * tab.a[i][q];
+                let mut v = vec![0.0; n];
+                for j in 0..n {
+                    x[j] = p.x[j] + h * tab.b[0] * p.v[j];
+                    v[j] = p.v[j] + h * tab.b[0] * p.a[j];
+                }
+                for q in 1..st {
+                    let w = h * tab.b[q];
                     if w != 0.0 {
                         for j in 0..n {
                             x[j] += w * vs[q][j];
-                            vs[i][j] += w * fs[q][j];
+                            v[j] += w * fs[q][j];
                         }
                     }
                 }
-                chain.accelerations(&x, &mut fs[i]);
+                chain.accelerations(&x, &mut p.a);
+                p.x.copy_from_slice(&x);
+                p.v.copy_from_slice(&v);
             }
-            let mut v = vec![0.0; n];
-            for j in 0..n {
-                x[j] = p.x[j] + h * tab.b[0] * p.v[j];
-                v[j] = p.v[j] + h * tab.b[0] * p.a[j];
-            }
-            for q in 1..st {
-                let w = h * tab.b[q];
-                if w != 0.0 {
-                    for j in 0..n {
-                        x[j] += w * vs[q][j];
-                        v[j] += w * fs[q][j];
-                    }
-                }
-            }
-            chain.accelerations(&x, &mut p.a);
-            p.x.copy_from_slice(&x);
-            p.v.copy_from_slice(&v);
+            let got = run(Box::new(RkMethod::new(&rk4::ENTRY.info, tab.clone(), dt)));
+            assert_eq!(
+                bits(&got),
+                bits(&p),
+                "{name}: Runge-Kutta engine vs textbook passes, tableau {:?}",
+                tab.a
+            );
         }
-        let got = run(Box::new(RkMethod::new(
-            &rk4::ENTRY.info,
-            rk4::tableau(),
-            dt,
-        )));
-        assert_eq!(
-            bits(&got),
-            bits(&p),
-            "{name}: rk4 engine vs textbook passes"
-        );
         // Runge-Kutta-Nystrom 4.
         let tab = rkn4::tableau();
         let st = tab.b.len();

@@ -24,6 +24,7 @@
 use super::active::ActiveRegion;
 use super::{FixedScheme, FixedStep, MethodInfo};
 use crate::chain::Chain;
+use crate::kernels::stage::{self, StageOut, Sum};
 use crate::state::State;
 
 /// An explicit Runge-Kutta tableau; row `i` of `a` has `i` entries (strictly lower
@@ -166,6 +167,8 @@ pub struct RkScheme {
     /// Stage accelerations `A_i`.
     fs: Vec<Vec<f64>>,
     skip_inactive: bool,
+    /// Every stage of the tableau has a straight-line one-pass kernel ([`rk_one_pass`]).
+    one_pass: bool,
 }
 
 impl RkMethod {
@@ -185,6 +188,7 @@ impl RkMethod {
             info,
             dt,
             RkScheme {
+                one_pass: rk_one_pass(&tab),
                 tab,
                 vs: Vec::new(),
                 fs: Vec::new(),
@@ -231,6 +235,23 @@ impl FixedScheme for RkScheme {
         // Beads hi.. of `next` are zero (stage positions are formed in `next.x`); the stage
         // arrays were never written beyond any earlier `hi`, and `hi` never shrinks.
         region.prepare(next, hi);
+        if self.one_pass && chain.has_one_pass_stage() {
+            self.advance_one_pass(chain, h, cur, next, hi);
+        } else {
+            self.advance_passes(chain, h, cur, next, hi);
+        }
+        if self.skip_inactive {
+            region.grow(&next.x, &next.v, &next.a, hi);
+        }
+        s as u64
+    }
+}
+
+impl RkScheme {
+    /// The step as passes over rows: each stage's `X_i` and `V_i` formed into rows, then
+    /// `a(X_i, V_i)`.
+    fn advance_passes(&mut self, chain: &Chain, h: f64, cur: &State, next: &mut State, hi: usize) {
+        let s = self.tab.stages();
         let (x0, v0, a0) = (&cur.x[..hi], &cur.v[..hi], &cur.a[..hi]);
         for i in 1..s {
             let row = &self.tab.a[i];
@@ -269,10 +290,140 @@ impl FixedScheme for RkScheme {
         combine(&mut next.x[..hi], x0, tx.get());
         combine(&mut next.v[..hi], v0, tv.get());
         chain.accelerations_xv_prefix(&next.x, &next.v, &mut next.a, hi);
-        if self.skip_inactive {
-            region.grow(&next.x, &next.v, &next.a, hi);
+    }
+
+    /// The same step, bit for bit, with each stage in one pass ([`Chain::stage`]): `X_i`
+    /// formed in registers, each `V_k` in it formed there again from `v` and the stage
+    /// accelerations, so that neither is stored (elastic chains, whose forces do not read
+    /// `V_i`).
+    fn advance_one_pass(
+        &mut self,
+        chain: &Chain,
+        h: f64,
+        cur: &State,
+        next: &mut State,
+        hi: usize,
+    ) {
+        let (x0, v0, a0) = (&cur.x[..hi], &cur.v[..hi], &cur.a[..hi]);
+        for i in 1..self.tab.stages() {
+            let (fs_done, fs_rest) = self.fs.split_at_mut(i);
+            let xs = rk_stage_sum(&self.tab, i, h, [x0, v0, a0], rows(fs_done, hi).get());
+            let out = StageOut {
+                x: &mut next.x,
+                store_x: false,
+                v: None,
+            };
+            chain.stage(&xs, out, &mut fs_rest[0], hi);
         }
-        s as u64
+        let (xs, vs) = rk_end_sums(&self.tab, h, [x0, v0, a0], rows(&self.fs, hi).get());
+        let out = StageOut {
+            x: &mut next.x,
+            store_x: true,
+            v: Some((vs, &mut next.v)),
+        };
+        chain.stage(&xs, out, &mut next.a, hi);
+    }
+}
+
+/// True when every stage of `tab`, and its step end, has a straight-line one-pass kernel
+/// (the shapes depend on the tableau's zeros only).
+fn rk_one_pass(tab: &ButcherTableau) -> bool {
+    let s = tab.stages();
+    if s + 1 > stage::MAX_TERMS || s * s > stage::MAX_INNER {
+        return false;
+    }
+    let fs = [&[][..]; stage::MAX_TERMS];
+    let base = [&[][..]; 3];
+    (1..s).all(|i| stage::has_straight_line(&rk_stage_sum(tab, i, 1.0, base, &fs[..i]), None)) && {
+        let (xs, vs) = rk_end_sums(tab, 1.0, base, &fs[..s]);
+        stage::has_straight_line(&xs, Some(&vs))
+    }
+}
+
+/// `X_i = x + h a_i0 v + sum_k h a_ik V_k` (`i >= 1`) as a nested sum over `[x, v, a]` and the
+/// stage accelerations `fs` (index 0 unused), zero weights skipped as the passes skip them.
+fn rk_stage_sum<'a>(
+    tab: &ButcherTableau,
+    i: usize,
+    h: f64,
+    [x0, v0, a0]: [&'a [f64]; 3],
+    fs: &[&'a [f64]],
+) -> Sum<'a> {
+    let row = &tab.a[i];
+    let mut xs = Sum::nested(x0, v0);
+    if row[0] != 0.0 {
+        xs.push_nested(h * row[0]);
+    }
+    for (k, &a_ik) in row.iter().enumerate().skip(1) {
+        let w = h * a_ik;
+        if w != 0.0 {
+            xs.push_nested(w);
+            stage_velocity(&mut xs, &tab.a[k], h, a0, fs);
+        }
+    }
+    xs
+}
+
+/// The step end `x' = x + h b_0 v + sum_k h b_k V_k`, `v' = v + h b_0 a + sum_k h b_k A_k`
+/// (the first terms always added, the others when their weight is not zero, as the passes).
+fn rk_end_sums<'a>(
+    tab: &ButcherTableau,
+    h: f64,
+    [x0, v0, a0]: [&'a [f64]; 3],
+    fs: &[&'a [f64]],
+) -> (Sum<'a>, Sum<'a>) {
+    let b = &tab.b;
+    let mut xs = Sum::nested(x0, v0);
+    let mut vs = Sum::plain(v0);
+    xs.push_nested(h * b[0]);
+    vs.push(h * b[0], a0);
+    for (k, &bk) in b.iter().enumerate().skip(1) {
+        let w = h * bk;
+        if w != 0.0 {
+            xs.push_nested(w);
+            stage_velocity(&mut xs, &tab.a[k], h, a0, fs);
+            vs.push(w, fs[k]);
+        }
+    }
+    (xs, vs)
+}
+
+/// Adds the inner terms of a stage velocity `V_k = v + h a_k0 a + sum_j h a_kj A_j` (`row` is
+/// row `k` of the tableau) to the last term of `xs`, zero weights skipped as the pass forming
+/// `V_k` skips them.
+fn stage_velocity<'a>(xs: &mut Sum<'a>, row: &[f64], h: f64, a0: &'a [f64], fs: &[&'a [f64]]) {
+    if row[0] != 0.0 {
+        xs.inner(h * row[0], a0);
+    }
+    for (j, f) in fs.iter().enumerate().take(row.len()).skip(1) {
+        let w = h * row[j];
+        if w != 0.0 {
+            xs.inner(w, f);
+        }
+    }
+}
+
+/// The first `hi` beads of each stage row (index 0, unused, empty), without allocating.
+fn rows(fs: &[Vec<f64>], hi: usize) -> Rows<'_> {
+    let mut r = Rows {
+        items: [&[][..]; MAX_TERMS],
+        len: fs.len(),
+    };
+    for (k, f) in fs.iter().enumerate().skip(1) {
+        r.items[k] = &f[..hi];
+    }
+    r
+}
+
+/// Stage rows borrowed as slices (see [`rows`]).
+struct Rows<'a> {
+    items: [&'a [f64]; MAX_TERMS],
+    len: usize,
+}
+
+impl<'a> Rows<'a> {
+    fn get(&self) -> &[&'a [f64]] {
+        &self.items[..self.len]
     }
 }
 
@@ -285,6 +436,8 @@ pub struct RknScheme {
     /// Stage accelerations `F_i`.
     fs: Vec<Vec<f64>>,
     skip_inactive: bool,
+    /// Every stage of the tableau has a straight-line one-pass kernel ([`rkn_one_pass`]).
+    one_pass: bool,
 }
 
 impl RknMethod {
@@ -304,6 +457,7 @@ impl RknMethod {
             info,
             dt,
             RknScheme {
+                one_pass: rkn_one_pass(&tab),
                 tab,
                 fs: Vec::new(),
                 skip_inactive,
@@ -338,7 +492,6 @@ impl FixedScheme for RknScheme {
         region: &mut ActiveRegion,
     ) -> u64 {
         self.ensure_scratch(chain.len()); // no-op after `prepare`
-        let h2 = h * h;
         let s = self.tab.stages();
         let n = chain.len();
         let hi = if self.skip_inactive {
@@ -347,6 +500,23 @@ impl FixedScheme for RknScheme {
             n
         };
         region.prepare(next, hi);
+        if self.one_pass && chain.has_one_pass_stage() {
+            self.advance_one_pass(chain, h, cur, next, hi);
+        } else {
+            self.advance_passes(chain, h, cur, next, hi);
+        }
+        if self.skip_inactive {
+            region.grow(&next.x, &next.v, &next.a, hi);
+        }
+        s as u64
+    }
+}
+
+impl RknScheme {
+    /// The step as passes over rows: each stage's `X_i` formed into a row, then `a(X_i)`.
+    fn advance_passes(&mut self, chain: &Chain, h: f64, cur: &State, next: &mut State, hi: usize) {
+        let h2 = h * h;
+        let s = self.tab.stages();
         let (x0, v0, a0) = (&cur.x[..hi], &cur.v[..hi], &cur.a[..hi]);
         for i in 1..s {
             let row = &self.tab.abar[i];
@@ -380,11 +550,97 @@ impl FixedScheme for RknScheme {
         combine(&mut next.x[..hi], x0, tx.get());
         combine(&mut next.v[..hi], v0, tv.get());
         chain.accelerations_prefix(&next.x, &mut next.a, hi);
-        if self.skip_inactive {
-            region.grow(&next.x, &next.v, &next.a, hi);
-        }
-        s as u64
     }
+
+    /// The same step, bit for bit, with each stage in one pass ([`Chain::stage`]): `X_i`
+    /// formed in registers and never stored.
+    fn advance_one_pass(
+        &mut self,
+        chain: &Chain,
+        h: f64,
+        cur: &State,
+        next: &mut State,
+        hi: usize,
+    ) {
+        let (x0, v0, a0) = (&cur.x[..hi], &cur.v[..hi], &cur.a[..hi]);
+        for i in 1..self.tab.stages() {
+            let (fs_done, fs_rest) = self.fs.split_at_mut(i);
+            let xs = rkn_stage_sum(&self.tab, i, h, [x0, v0, a0], rows(fs_done, hi).get());
+            let out = StageOut {
+                x: &mut next.x,
+                store_x: false,
+                v: None,
+            };
+            chain.stage(&xs, out, &mut fs_rest[0], hi);
+        }
+        let (xs, vs) = rkn_end_sums(&self.tab, h, [x0, v0, a0], rows(&self.fs, hi).get());
+        let out = StageOut {
+            x: &mut next.x,
+            store_x: true,
+            v: Some((vs, &mut next.v)),
+        };
+        chain.stage(&xs, out, &mut next.a, hi);
+    }
+}
+
+/// [`rk_one_pass`] for a Runge-Kutta-Nyström tableau.
+fn rkn_one_pass(tab: &NystromTableau) -> bool {
+    let s = tab.stages();
+    if s + 2 > stage::MAX_TERMS {
+        return false;
+    }
+    let fs = [&[][..]; stage::MAX_TERMS];
+    let base = [&[][..]; 3];
+    (1..s).all(|i| stage::has_straight_line(&rkn_stage_sum(tab, i, 1.0, base, &fs[..i]), None)) && {
+        let (xs, vs) = rkn_end_sums(tab, 1.0, base, &fs[..s]);
+        stage::has_straight_line(&xs, Some(&vs))
+    }
+}
+
+/// `X_i = (x + c_i h v) + h^2 abar_i0 a + sum_k h^2 abar_ik F_k` (`i >= 1`; the first two
+/// terms always added, the others when their weight is not zero, as the passes).
+fn rkn_stage_sum<'a>(
+    tab: &NystromTableau,
+    i: usize,
+    h: f64,
+    [x0, v0, a0]: [&'a [f64]; 3],
+    fs: &[&'a [f64]],
+) -> Sum<'a> {
+    let (row, h2) = (&tab.abar[i], h * h);
+    let mut xs = Sum::plain(x0);
+    xs.push(tab.c[i] * h, v0);
+    xs.push(h2 * row[0], a0);
+    for k in 1..i {
+        let w = h2 * row[k];
+        if w != 0.0 {
+            xs.push(w, fs[k]);
+        }
+    }
+    xs
+}
+
+/// The step end `x' = (x + h v) + h^2 sum bbar_k F_k` (zero weights skipped) and
+/// `v' = v + h sum b_k F_k` (every term), as the passes form them.
+fn rkn_end_sums<'a>(
+    tab: &NystromTableau,
+    h: f64,
+    [x0, v0, a0]: [&'a [f64]; 3],
+    fs: &[&'a [f64]],
+) -> (Sum<'a>, Sum<'a>) {
+    let h2 = h * h;
+    let mut xs = Sum::plain(x0);
+    let mut vs = Sum::plain(v0);
+    xs.push(h, v0);
+    xs.push(h2 * tab.bbar[0], a0);
+    vs.push(h * tab.b[0], a0);
+    for (k, &f) in fs.iter().enumerate().take(tab.stages()).skip(1) {
+        let (wa, wb) = (h2 * tab.bbar[k], h * tab.b[k]);
+        if wa != 0.0 {
+            xs.push(wa, f);
+        }
+        vs.push(wb, f);
+    }
+    (xs, vs)
 }
 
 #[cfg(test)]
@@ -394,6 +650,30 @@ mod tests {
     fn close(name: &str, got: f64, want: f64) {
         // Rational coefficients rounded to f64 and summed over <= 4 stages: a few ulps.
         assert!((got - want).abs() < 1e-15, "{name}: {got} != {want}");
+    }
+
+    /// The registry's Runge-Kutta(-Nyström) tableaus run one pass per stage where the
+    /// kernels have one (a new shape of tableau would silently fall back to the passes); a
+    /// tableau with full rows has none.
+    #[test]
+    fn registry_tableaus_have_one_pass_stages() {
+        for m in METHODS {
+            match m.scheme {
+                Scheme::RungeKutta(t) => assert!(super::rk_one_pass(&t()), "{}", m.info.name),
+                Scheme::Nystrom(t) => assert!(super::rkn_one_pass(&t()), "{}", m.info.name),
+                _ => {}
+            }
+        }
+        let three_eighths = super::ButcherTableau::explicit(
+            vec![
+                vec![],
+                vec![1.0 / 3.0],
+                vec![-1.0 / 3.0, 1.0],
+                vec![1.0, -1.0, 1.0],
+            ],
+            vec![1.0 / 8.0, 3.0 / 8.0, 3.0 / 8.0, 1.0 / 8.0],
+        );
+        assert!(!super::rk_one_pass(&three_eighths));
     }
 
     /// The eight order conditions of an order-4 Runge-Kutta method (the Butcher trees up

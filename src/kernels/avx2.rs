@@ -16,7 +16,7 @@ use std::arch::x86_64::*;
 /// `k (d^+)^{3/2}` for the overlaps `d` of four contacts (`vmaxpd(d, 0)` is `0` for NaN `d`,
 /// as `f64::max`).
 #[inline(always)]
-unsafe fn hertz(k: __m256d, d: __m256d) -> __m256d {
+pub(super) unsafe fn hertz(k: __m256d, d: __m256d) -> __m256d {
     let d = _mm256_max_pd(d, _mm256_setzero_pd());
     _mm256_mul_pd(k, _mm256_mul_pd(d, _mm256_sqrt_pd(d)))
 }
@@ -26,7 +26,7 @@ unsafe fn hertz(k: __m256d, d: __m256d) -> __m256d {
 /// 128-bit swap (`vperm2f128` + `vshufpd`) rather than a cross-lane `vpermpd` and a blend:
 /// fewer uops on the long-latency shuffle unit on AMD Zen 2-4, one cycle less on Intel.
 #[inline(always)]
-unsafe fn shift_in(p: __m256d, f: __m256d) -> __m256d {
+pub(super) unsafe fn shift_in(p: __m256d, f: __m256d) -> __m256d {
     let t = _mm256_permute2f128_pd::<0x21>(p, f); // [p_2, p_3, f_0, f_1]
     _mm256_shuffle_pd::<0b0101>(t, f) // [t_1, f_0, t_3, f_2]
 }
@@ -34,7 +34,7 @@ unsafe fn shift_in(p: __m256d, f: __m256d) -> __m256d {
 /// `[x_1, x_2, x_3, y_0]`: a chunk shifted left by one bead, the last lane from the next
 /// chunk `y` (the right-hand neighbours of the chunk's beads).
 #[inline(always)]
-unsafe fn shift_out(x: __m256d, y: __m256d) -> __m256d {
+pub(super) unsafe fn shift_out(x: __m256d, y: __m256d) -> __m256d {
     let t = _mm256_permute2f128_pd::<0x21>(x, y); // [x_2, x_3, y_0, y_1]
     _mm256_shuffle_pd::<0b0101>(x, t) // [x_1, t_0, x_3, t_2]
 }
@@ -64,13 +64,13 @@ unsafe fn drift4(
 /// Lanes 0..3 of the per-contact row `p[j..j+3]` and 0 in lane 3: the last chunk of the
 /// chain, whose bead `N - 1` has no contact on its right (the row has `N - 1` entries).
 #[inline(always)]
-unsafe fn load3(p: *const f64, j: usize) -> __m256d {
+pub(super) unsafe fn load3(p: *const f64, j: usize) -> __m256d {
     _mm256_maskload_pd(p.add(j), _mm256_setr_epi64x(-1, -1, -1, 0))
 }
 
 /// Lane 3 of `v`.
 #[inline(always)]
-unsafe fn last(v: __m256d) -> f64 {
+pub(super) unsafe fn last(v: __m256d) -> f64 {
     _mm_cvtsd_f64(_mm_unpackhi_pd(
         _mm256_extractf128_pd::<1>(v),
         _mm256_extractf128_pd::<1>(v),

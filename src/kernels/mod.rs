@@ -11,7 +11,9 @@
 //!   prefix of the chain (the active region of the explicit methods).
 //! - [`velocity_verlet`]: one velocity-Verlet step (drift, forces, kick) in one blocked pass.
 //! - [`kick_drift`]: one in-place kick-drift stage of a splitting method in one blocked pass.
-//! - `avx512`, `avx2` (crate-internal): the hand-written Hertz kernels of the families above.
+//! - [`stage`]: one Runge-Kutta(-Nyström) stage, positions formed in registers, in one pass.
+//! - `avx512`, `avx2`, `avx2_stage` (crate-internal): the hand-written Hertz kernels of the
+//!   families above.
 //!
 //! Contract of every kernel: no allocation, flat slices, overlaps clamped with `max(d, 0)`
 //! (branch-free), no fused multiply-add, and the same IEEE operations in the same order at
@@ -20,9 +22,12 @@
 #[cfg(target_arch = "x86_64")]
 pub(crate) mod avx2;
 #[cfg(target_arch = "x86_64")]
+mod avx2_stage;
+#[cfg(target_arch = "x86_64")]
 pub(crate) mod avx512;
 pub mod forces;
 pub mod kick_drift;
+pub mod stage;
 pub mod velocity_verlet;
 
 use crate::chain::law::Hertz;

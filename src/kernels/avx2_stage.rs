@@ -1,0 +1,264 @@
+//! The one-pass Runge-Kutta stage of [`super::stage`] at AVX2 width (four beads per chunk),
+//! also used at the AVX-512 level: the sweep is bound by the rows it streams, not by its
+//! arithmetic. Same operations and order as the passes, so the same bits.
+
+#![cfg(target_arch = "x86_64")]
+
+use super::avx2::{hertz, last, load3, shift_in, shift_out};
+use super::stage::{StageOut, Sum, MAX_INNER, MAX_TERMS};
+use crate::chain::law::Hertz;
+use crate::chain::Chain;
+use std::arch::x86_64::*;
+
+/// A [`Sum`] as raw row pointers and broadcast weights.
+struct Lanes {
+    first: *const f64,
+    base: *const f64,
+    w: [__m256d; MAX_TERMS],
+    rows: [*const f64; MAX_TERMS],
+    iw: [__m256d; MAX_INNER],
+    irows: [*const f64; MAX_INNER],
+}
+
+impl Lanes {
+    #[inline(always)]
+    unsafe fn new(s: &Sum) -> Self {
+        let mut l = Lanes {
+            first: s.first.as_ptr(),
+            base: s.base.map_or(std::ptr::null(), |b| b.as_ptr()),
+            w: [_mm256_setzero_pd(); MAX_TERMS],
+            rows: [std::ptr::null(); MAX_TERMS],
+            iw: [_mm256_setzero_pd(); MAX_INNER],
+            irows: [std::ptr::null(); MAX_INNER],
+        };
+        for (t, &(w, row, _)) in s.terms[..s.len].iter().enumerate() {
+            l.w[t] = _mm256_set1_pd(w);
+            l.rows[t] = row.as_ptr();
+        }
+        for (u, &(w, row)) in s.inner[..s.inner_len].iter().enumerate() {
+            l.iw[u] = _mm256_set1_pd(w);
+            l.irows[u] = row.as_ptr();
+        }
+        l
+    }
+
+    /// The sum over beads `j..j+4` ([`Sum::at`]'s operations, lane by lane), for a sum of
+    /// `NT` terms whose nested terms have one inner term each where `MASK` has a bit: a
+    /// straight line of operations (loops over a sum's terms cost twice the sweep).
+    #[inline(always)]
+    unsafe fn at4<const NESTED: bool, const NT: usize, const MASK: u32>(
+        &self,
+        j: usize,
+    ) -> __m256d {
+        let mut acc = _mm256_loadu_pd(self.first.add(j));
+        if NESTED {
+            let base = _mm256_loadu_pd(self.base.add(j));
+            let mut u = 0;
+            for t in 0..NT {
+                let mut s = base;
+                if (MASK >> t) & 1 == 1 {
+                    let r = _mm256_loadu_pd(self.irows[u].add(j));
+                    s = _mm256_add_pd(s, _mm256_mul_pd(self.iw[u], r));
+                    u += 1;
+                }
+                acc = _mm256_add_pd(acc, _mm256_mul_pd(self.w[t], s));
+            }
+        } else {
+            for t in 0..NT {
+                let r = _mm256_loadu_pd(self.rows[t].add(j));
+                acc = _mm256_add_pd(acc, _mm256_mul_pd(self.w[t], r));
+            }
+        }
+        acc
+    }
+}
+
+/// [`Chain::stage`] (`NESTED`: `xs` is a nested sum), bit for bit the passes: the sum into a
+/// row, then [`super::avx2::accelerations`] on it. `NT`, `MASK`: the shape of `xs` (see
+/// [`Lanes::at4`]), `NV`: the number of terms of the velocity sum (0: none).
+///
+/// # Safety
+/// The CPU must support AVX2; the shapes are those [`Chain::stage`] checks.
+#[target_feature(enable = "avx2")]
+pub(super) unsafe fn stage<
+    const PRE: bool,
+    const NESTED: bool,
+    const NT: usize,
+    const MASK: u32,
+    const NV: usize,
+>(
+    chain: &Chain,
+    xs: &Sum,
+    out: StageOut,
+    a: &mut [f64],
+    m: usize,
+) {
+    let n = chain.len();
+    assert!(chain.stiffness.len() + 1 >= n && chain.rest_overlap.len() + 1 >= n);
+    assert!(chain.inv_mass.len() >= n && a.len() >= m);
+    let StageOut { x, store_x, v } = out;
+    let lx = Lanes::new(xs);
+    let (vs, vp) = match v {
+        Some((s, row)) => (Some((Lanes::new(&s), s)), row.as_mut_ptr()),
+        None => (None, std::ptr::null_mut()),
+    };
+    let (xp, ap) = (x.as_mut_ptr(), a.as_mut_ptr());
+    let (k, d0, inv_m) = (
+        chain.stiffness.as_ptr(),
+        chain.rest_overlap.as_ptr(),
+        chain.inv_mass.as_ptr(),
+    );
+    // The boundary forces from the stage positions, as the force kernel takes them.
+    let mut f_prev = chain.left_boundary_force(Hertz, xs.at(0));
+    let f_right = if m == n {
+        chain.right_boundary_force(Hertz, xs.at(n - 1))
+    } else {
+        0.0
+    };
+    let sweep = Sweep::<PRE, NESTED, NT, MASK, NV> {
+        xs,
+        lx,
+        xp,
+        k,
+        d0,
+        m,
+        store_x,
+        vs: vs.as_ref().map(|(l, s)| (l, s)),
+        vp,
+    };
+    let vend = m.min(n - 1);
+    let mut i = 0;
+    if i + 4 <= vend {
+        // Software-pipelined by one chunk, as the velocity-Verlet sweep: the next chunk's
+        // positions and square roots are issued before this chunk's differences and stores.
+        let mut carry = _mm256_set1_pd(f_prev);
+        let mut xl = sweep.lx.at4::<NESTED, NT, MASK>(0);
+        let mut xn = sweep.ahead(4);
+        let mut f = sweep.force4(0, xl, xn);
+        loop {
+            let more = i + 8 <= vend;
+            let (mut xnn, mut f_n) = (xn, f);
+            if more {
+                // i + 8 <= vend <= m: chunk i + 4 is whole, and so was `xn`.
+                xnn = sweep.ahead(i + 8);
+                f_n = sweep.force4(i + 4, xn, xnn);
+            }
+            let acc = _mm256_mul_pd(
+                _mm256_sub_pd(shift_in(carry, f), f),
+                _mm256_loadu_pd(inv_m.add(i)),
+            );
+            sweep.store(i, xl);
+            _mm256_storeu_pd(ap.add(i), acc);
+            carry = f;
+            i += 4;
+            if !more {
+                break;
+            }
+            (xl, xn, f) = (xn, xnn, f_n);
+        }
+        f_prev = last(carry);
+    }
+    if m == n && i + 4 == n {
+        // The last four beads: three contacts and the right boundary force.
+        let xl = sweep.lx.at4::<NESTED, NT, MASK>(i);
+        let mut d = _mm256_sub_pd(xl, shift_out(xl, _mm256_setzero_pd()));
+        if PRE {
+            d = _mm256_add_pd(d, load3(d0, i));
+        }
+        let f = _mm256_blend_pd::<0b1000>(hertz(load3(k, i), d), _mm256_set1_pd(f_right));
+        let acc = _mm256_mul_pd(
+            _mm256_sub_pd(shift_in(_mm256_set1_pd(f_prev), f), f),
+            _mm256_loadu_pd(inv_m.add(i)),
+        );
+        sweep.store(i, xl);
+        _mm256_storeu_pd(ap.add(i), acc);
+        return;
+    }
+    while i < m {
+        let xi = xs.at(i);
+        let f = if i + 1 < n {
+            let xr = if i + 1 < m {
+                xs.at(i + 1)
+            } else {
+                *xp.add(i + 1)
+            };
+            let mut d = xi - xr;
+            if PRE {
+                d += chain.rest_overlap[i];
+            }
+            let d = d.max(0.0);
+            chain.stiffness[i] * (d * d.sqrt())
+        } else {
+            f_right
+        };
+        if store_x {
+            *xp.add(i) = xi;
+        }
+        if let Some((_, s)) = &vs {
+            *vp.add(i) = s.at(i);
+        }
+        *ap.add(i) = (f_prev - f) * chain.inv_mass[i];
+        f_prev = f;
+        i += 1;
+    }
+}
+
+/// What the sweep of [`stage`] reads and writes, with its per-chunk steps (functions rather
+/// than closures, so that they are inlined into the AVX2 code).
+struct Sweep<
+    'a,
+    const PRE: bool,
+    const NESTED: bool,
+    const NT: usize,
+    const MASK: u32,
+    const NV: usize,
+> {
+    xs: &'a Sum<'a>,
+    lx: Lanes,
+    xp: *mut f64,
+    k: *const f64,
+    d0: *const f64,
+    m: usize,
+    store_x: bool,
+    vs: Option<(&'a Lanes, &'a Sum<'a>)>,
+    vp: *mut f64,
+}
+
+impl<const PRE: bool, const NESTED: bool, const NT: usize, const MASK: u32, const NV: usize>
+    Sweep<'_, PRE, NESTED, NT, MASK, NV>
+{
+    /// The positions of beads j..j+4 given that bead j exists: whole when the chunk lies in
+    /// 0..m, else only lane 0 is used (bead m, when m < N, read from the row as the force
+    /// kernel reads it).
+    #[inline(always)]
+    unsafe fn ahead(&self, j: usize) -> __m256d {
+        if j + 4 <= self.m {
+            self.lx.at4::<NESTED, NT, MASK>(j)
+        } else if j < self.m {
+            _mm256_set1_pd(self.xs.at(j))
+        } else {
+            _mm256_set1_pd(*self.xp.add(j))
+        }
+    }
+
+    /// The forces of contacts j..j+4 from the positions of the chunk and of the next.
+    #[inline(always)]
+    unsafe fn force4(&self, j: usize, xl: __m256d, xr: __m256d) -> __m256d {
+        let mut d = _mm256_sub_pd(xl, shift_out(xl, xr));
+        if PRE {
+            d = _mm256_add_pd(d, _mm256_loadu_pd(self.d0.add(j)));
+        }
+        hertz(_mm256_loadu_pd(self.k.add(j)), d)
+    }
+
+    /// What a chunk writes besides its accelerations.
+    #[inline(always)]
+    unsafe fn store(&self, j: usize, xl: __m256d) {
+        if self.store_x {
+            _mm256_storeu_pd(self.xp.add(j), xl);
+        }
+        if let Some((l, _)) = self.vs {
+            _mm256_storeu_pd(self.vp.add(j), l.at4::<false, NV, 0>(j));
+        }
+    }
+}

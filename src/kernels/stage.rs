@@ -1,0 +1,246 @@
+//! A Runge-Kutta(-Nyström) stage in one pass: the stage positions, formed bead by bead as a
+//! linear combination of rows, go straight into the force kernel and never to memory.
+//!
+//! As separate passes, an s-stage Runge-Kutta step on `(x, v)' = (v, a(x))` writes and reads
+//! back every stage's positions `X_i` and velocities `V_i`: about 46 row passes per classical
+//! RK4 step against 8 per velocity-Verlet step. The sweep here forms `X_i` in registers, and
+//! for Runge-Kutta it also forms each `V_k` it needs there from `v` and the stage
+//! accelerations (`V_k = v + h sum_j a_kj A_j`), so the `V_k` are never stored either: a
+//! stage reads `x`, `v`, the accelerations it combines and the chain's rows, and writes its
+//! accelerations only. The last stage of a step also writes `x'` and `v'`.
+//!
+//! Every value is formed with the operations of the passes, in their order (one term added
+//! at a time, `V_k` as its own pass forms it), so the bits are those of the passes
+//! (tests/bitwise_simd.rs compares them). Only the elastic Hertz law at the AVX2 and AVX-512
+//! levels has the one-pass kernel ([`super::avx2_stage`]), for the shapes of sum listed
+//! below (those of the registry's tableaus and their near kin): each is a straight line of
+//! operations, as a loop over a sum's terms costs twice the sweep. Elsewhere
+//! ([`Chain::has_one_pass_stage`], [`has_straight_line`]) the engines run the passes.
+
+use crate::chain::Chain;
+use crate::simd::Level;
+
+/// Most outer terms of a [`Sum`] (one per stage and the base row).
+pub const MAX_TERMS: usize = 12;
+/// Most inner terms of a nested [`Sum`], over all its outer terms.
+pub const MAX_INNER: usize = 24;
+
+/// A linear combination of rows, added left to right:
+/// `((first + w_1 s_1) + w_2 s_2) + ...`. Each term `s_t` is a row, or, in a nested sum,
+/// `((base + u_1 r_1) + u_2 r_2) + ...` with its own inner terms (a Runge-Kutta stage
+/// velocity `V_k` formed from `v` and the stage accelerations, as its own pass forms it).
+#[derive(Clone, Copy)]
+pub struct Sum<'a> {
+    pub(crate) first: &'a [f64],
+    /// The base row of every outer term of a nested sum.
+    pub(crate) base: Option<&'a [f64]>,
+    /// `(w_t, row_t, end_t)`: the weight, the row (plain sums) and the end of the term's inner
+    /// terms in `inner` (nested sums; they start where the previous term's end).
+    pub(crate) terms: [(f64, &'a [f64], usize); MAX_TERMS],
+    pub(crate) len: usize,
+    pub(crate) inner: [(f64, &'a [f64]); MAX_INNER],
+    pub(crate) inner_len: usize,
+}
+
+impl<'a> Sum<'a> {
+    /// `first + sum_t w_t row_t`, no terms yet.
+    pub fn plain(first: &'a [f64]) -> Self {
+        Sum {
+            first,
+            base: None,
+            terms: [(0.0, &[][..], 0); MAX_TERMS],
+            len: 0,
+            inner: [(0.0, &[][..]); MAX_INNER],
+            inner_len: 0,
+        }
+    }
+
+    /// `first + sum_t w_t (base + sum_u u_tu r_tu)`, no terms yet.
+    pub fn nested(first: &'a [f64], base: &'a [f64]) -> Self {
+        Sum {
+            base: Some(base),
+            ..Sum::plain(first)
+        }
+    }
+
+    /// Adds the term `w row` to a plain sum.
+    pub fn push(&mut self, w: f64, row: &'a [f64]) {
+        assert!(
+            self.base.is_none() && self.len < MAX_TERMS,
+            "plain sum terms"
+        );
+        self.terms[self.len] = (w, row, 0);
+        self.len += 1;
+    }
+
+    /// Adds the term `w base` to a nested sum; [`Sum::inner`] then adds to it.
+    pub fn push_nested(&mut self, w: f64) {
+        assert!(
+            self.base.is_some() && self.len < MAX_TERMS,
+            "nested sum terms"
+        );
+        self.terms[self.len] = (w, &[][..], self.inner_len);
+        self.len += 1;
+    }
+
+    /// Adds `u r` inside the last term of a nested sum.
+    pub fn inner(&mut self, u: f64, r: &'a [f64]) {
+        assert!(self.base.is_some() && self.len > 0 && self.inner_len < MAX_INNER);
+        self.inner[self.inner_len] = (u, r);
+        self.inner_len += 1;
+        self.terms[self.len - 1].2 = self.inner_len;
+    }
+
+    /// The inner terms of outer term `t`.
+    #[inline(always)]
+    pub(crate) fn inner_of(&self, t: usize) -> &[(f64, &'a [f64])] {
+        let start = if t == 0 { 0 } else { self.terms[t - 1].2 };
+        &self.inner[start.min(self.terms[t].2)..self.terms[t].2]
+    }
+
+    /// The sum at bead `j`, as the passes form it.
+    #[inline(always)]
+    pub(crate) fn at(&self, j: usize) -> f64 {
+        let mut acc = self.first[j];
+        for t in 0..self.len {
+            let (w, row, _) = self.terms[t];
+            let s = match self.base {
+                None => row[j],
+                Some(base) => {
+                    let mut s = base[j];
+                    for &(u, r) in self.inner_of(t) {
+                        s += u * r[j];
+                    }
+                    s
+                }
+            };
+            acc += w * s;
+        }
+        acc
+    }
+
+    /// A bit for each outer term that has one inner term, when none has more (0 for a plain
+    /// sum); `u32::MAX` otherwise.
+    pub(crate) fn mask(&self) -> u32 {
+        let mut mask = 0;
+        for t in 0..self.len {
+            match self.inner_of(t).len() {
+                0 => {}
+                1 => mask |= 1 << t,
+                _ => return u32::MAX,
+            }
+        }
+        mask
+    }
+
+    /// True when every row holds at least `m` beads.
+    pub(crate) fn covers(&self, m: usize) -> bool {
+        self.first.len() >= m
+            && self.base.is_none_or(|b| b.len() >= m)
+            && self.terms[..self.len]
+                .iter()
+                .all(|t| self.base.is_some() || t.1.len() >= m)
+            && self.inner[..self.inner_len].iter().all(|t| t.1.len() >= m)
+    }
+}
+
+/// What a one-pass stage writes besides the accelerations.
+pub struct StageOut<'a> {
+    /// The positions' row (`N` beads): bead `m` is read as the force kernel reads it (zero,
+    /// the caller's contract when `m < N`); beads `0..m` are overwritten by the sum when
+    /// `store_x`.
+    pub x: &'a mut [f64],
+    /// Store the positions (the last stage of a step: `x'`).
+    pub store_x: bool,
+    /// A second sum stored into a row over beads `0..m` (the last stage of a step: `v'`).
+    pub v: Option<(Sum<'a>, &'a mut [f64])>,
+}
+
+impl Chain {
+    /// True when [`Chain::stage`] has a one-pass kernel for this chain at the kernels' level:
+    /// the elastic Hertz law at AVX2 or AVX-512.
+    pub fn has_one_pass_stage(&self) -> bool {
+        let level = crate::simd::level();
+        #[cfg(target_arch = "x86_64")]
+        let avx2 = std::arch::is_x86_feature_detected!("avx2");
+        #[cfg(not(target_arch = "x86_64"))]
+        let avx2 = false;
+        avx2 && !self.is_damped()
+            && matches!(self.law, crate::chain::law::ContactLaw::Hertz)
+            && (level == Level::Avx2 || level == Level::Avx512)
+    }
+
+    /// One stage in one pass over beads `0..m`: `a[0..m] = accelerations(X)[0..m]` for the
+    /// positions `X = xs` (bead `m` of `out.x` when `m < N`, which must be zero), bit for bit
+    /// [`Chain::accelerations_prefix`] on `X` formed by the passes; and what `out` asks for.
+    /// Panics unless [`Chain::has_one_pass_stage`] and [`has_straight_line`]; `1 <= m <= N`.
+    pub fn stage(&self, xs: &Sum, out: StageOut, a: &mut [f64], m: usize) {
+        assert!(self.has_one_pass_stage(), "no one-pass stage kernel here");
+        let vs = out.v.as_ref().map(|(s, _)| s);
+        assert!(
+            has_straight_line(xs, vs),
+            "no one-pass kernel for this shape"
+        );
+        let n = self.len();
+        assert!(1 <= m && m <= n && out.x.len() == n && a.len() == n && xs.covers(m));
+        if let Some((vs, row)) = &out.v {
+            assert!(vs.base.is_none() && vs.covers(m) && row.len() >= m);
+        }
+        let nv = out.v.as_ref().map_or(0, |(s, _)| s.len);
+        let shape = (xs.base.is_some(), xs.len, xs.mask(), nv);
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `has_one_pass_stage` checked that the CPU has AVX2.
+        unsafe {
+            if self.precompression != 0.0 {
+                one_pass::<true>(shape, self, xs, out, a, m)
+            } else {
+                one_pass::<false>(shape, self, xs, out, a, m)
+            }
+        }
+    }
+}
+
+/// The shapes `(nested, terms, mask, velocity terms)` of [`Sum`] with a straight-line
+/// kernel (see [`Sum::mask`]; 0 velocity terms: no velocity sum), and the dispatch to them.
+macro_rules! shapes {
+    ($( ($nested:literal, $nt:literal, $mask:literal, $nv:literal) ),* $(,)?) => {
+        /// True when a stage of this shape has a one-pass kernel (the engines use the
+        /// one-pass kernels only when all their stages have one).
+        pub fn has_straight_line(xs: &Sum, vs: Option<&Sum>) -> bool {
+            let shape = (xs.base.is_some(), xs.len, xs.mask(), vs.map_or(0, |s| s.len));
+            matches!(shape, $( ($nested, $nt, $mask, $nv) )|*)
+        }
+
+        /// # Safety
+        /// The CPU must support AVX2.
+        #[cfg(target_arch = "x86_64")]
+        unsafe fn one_pass<const PRE: bool>(
+            shape: (bool, usize, u32, usize),
+            chain: &Chain,
+            xs: &Sum,
+            out: StageOut,
+            a: &mut [f64],
+            m: usize,
+        ) {
+            use super::avx2_stage::stage;
+            match shape {
+                $( ($nested, $nt, $mask, $nv) => {
+                    stage::<PRE, $nested, $nt, $mask, $nv>(chain, xs, out, a, m)
+                } )*
+                _ => unreachable!("checked by Chain::stage"),
+            }
+        }
+    };
+}
+
+// Runge-Kutta-Nyström stages of up to five terms and their step ends (`x'` of one term
+// fewer or as many as `v'`: the last position weight of a tableau is often zero), and the
+// stages and step end of subdiagonal Runge-Kutta tableaus (classical RK4: `V_1 = v`, then
+// each `V_k = v + h a_k,k-1 A_k-1`).
+shapes! {
+    (false, 2, 0, 0), (false, 3, 0, 0), (false, 4, 0, 0), (false, 5, 0, 0),
+    (false, 2, 0, 2), (false, 2, 0, 3), (false, 3, 0, 3), (false, 3, 0, 4),
+    (false, 4, 0, 4), (false, 4, 0, 5), (false, 5, 0, 5),
+    (true, 1, 0b0, 0), (true, 1, 0b1, 0),
+    (true, 4, 0b1110, 4),
+}
