@@ -80,6 +80,22 @@ fn chains() -> Vec<(&'static str, Chain)> {
             "eight beads",
             ChainBuilder::uniform(8, R, RHO, STEEL).build().unwrap(),
         ),
+        // Long enough for the Runge-Kutta engines' one-pass stages (they take sweeps of at
+        // least `ONE_PASS_MIN_BEADS` beads; the active region crosses it during a run).
+        (
+            "alternating, N = 601",
+            ChainBuilder::alternating(601, 0.5, R, RHO, STEEL)
+                .build()
+                .unwrap(),
+        ),
+        (
+            "precompressed+walls, N = 612",
+            ChainBuilder::alternating(612, 0.3, R, RHO, STEEL)
+                .precompression(200.0)
+                .walls(true, true)
+                .build()
+                .unwrap(),
+        ),
     ]
 }
 
@@ -411,6 +427,9 @@ fn runge_kutta_engines_are_bitwise_the_textbook_passes() {
     use granchain::integrators::{rk4, rkn4};
     const STEPS: usize = 300;
     let dt = 1e-7;
+    // Some chains are long enough for the one-pass stages.
+    let longest = chains().iter().map(|(_, c)| c.len()).max().unwrap();
+    assert!(longest >= granchain::kernels::stage::ONE_PASS_MIN_BEADS);
     for (name, chain) in chains() {
         let n = chain.len();
         let messy = messy_state(&chain);

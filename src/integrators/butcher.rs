@@ -235,7 +235,7 @@ impl FixedScheme for RkScheme {
         // Beads hi.. of `next` are zero (stage positions are formed in `next.x`); the stage
         // arrays were never written beyond any earlier `hi`, and `hi` never shrinks.
         region.prepare(next, hi);
-        if self.one_pass && chain.has_one_pass_stage() {
+        if self.one_pass && hi >= stage::ONE_PASS_MIN_BEADS && chain.has_one_pass_stage() {
             self.advance_one_pass(chain, h, cur, next, hi);
         } else {
             self.advance_passes(chain, h, cur, next, hi);
@@ -319,7 +319,7 @@ impl RkScheme {
         let out = StageOut {
             x: &mut next.x,
             store_x: true,
-            v: Some((vs, &mut next.v)),
+            v: Some((&vs, &mut next.v)),
         };
         chain.stage(&xs, out, &mut next.a, hi);
     }
@@ -329,7 +329,8 @@ impl RkScheme {
 /// (the shapes depend on the tableau's zeros only).
 fn rk_one_pass(tab: &ButcherTableau) -> bool {
     let s = tab.stages();
-    if s + 1 > stage::MAX_TERMS || s * s > stage::MAX_INNER {
+    // A nested sum of s outer terms holds at most s (s + 1) / 2 inner terms.
+    if s + 1 > stage::MAX_TERMS || s * (s + 1) / 2 > stage::MAX_INNER {
         return false;
     }
     let fs = [&[][..]; stage::MAX_TERMS];
@@ -500,7 +501,7 @@ impl FixedScheme for RknScheme {
             n
         };
         region.prepare(next, hi);
-        if self.one_pass && chain.has_one_pass_stage() {
+        if self.one_pass && hi >= stage::ONE_PASS_MIN_BEADS && chain.has_one_pass_stage() {
             self.advance_one_pass(chain, h, cur, next, hi);
         } else {
             self.advance_passes(chain, h, cur, next, hi);
@@ -577,7 +578,7 @@ impl RknScheme {
         let out = StageOut {
             x: &mut next.x,
             store_x: true,
-            v: Some((vs, &mut next.v)),
+            v: Some((&vs, &mut next.v)),
         };
         chain.stage(&xs, out, &mut next.a, hi);
     }

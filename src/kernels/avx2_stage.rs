@@ -99,7 +99,7 @@ pub(super) unsafe fn stage<
     let StageOut { x, store_x, v } = out;
     let lx = Lanes::new(xs);
     let (vs, vp) = match v {
-        Some((s, row)) => (Some((Lanes::new(&s), s)), row.as_mut_ptr()),
+        Some((s, row)) => (Some((Lanes::new(s), s)), row.as_mut_ptr()),
         None => (None, std::ptr::null_mut()),
     };
     let (xp, ap) = (x.as_mut_ptr(), a.as_mut_ptr());
@@ -123,7 +123,7 @@ pub(super) unsafe fn stage<
         d0,
         m,
         store_x,
-        vs: vs.as_ref().map(|(l, s)| (l, s)),
+        vs: vs.as_ref().map(|(l, s)| (l, *s)),
         vp,
     };
     let vend = m.min(n - 1);

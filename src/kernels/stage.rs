@@ -21,9 +21,9 @@ use crate::chain::Chain;
 use crate::simd::Level;
 
 /// Most outer terms of a [`Sum`] (one per stage and the base row).
-pub const MAX_TERMS: usize = 12;
+pub const MAX_TERMS: usize = 8;
 /// Most inner terms of a nested [`Sum`], over all its outer terms.
-pub const MAX_INNER: usize = 24;
+pub const MAX_INNER: usize = 16;
 
 /// A linear combination of rows, added left to right:
 /// `((first + w_1 s_1) + w_2 s_2) + ...`. Each term `s_t` is a row, or, in a nested sum,
@@ -144,6 +144,11 @@ impl<'a> Sum<'a> {
     }
 }
 
+/// Fewest beads a sweep must cover for the engines to take the one-pass stages: each call
+/// costs some 80 ns to set up its sums, which the passes' extra rows pay back from about 500
+/// beads on.
+pub const ONE_PASS_MIN_BEADS: usize = 512;
+
 /// What a one-pass stage writes besides the accelerations.
 pub struct StageOut<'a> {
     /// The positions' row (`N` beads): bead `m` is read as the force kernel reads it (zero,
@@ -153,12 +158,13 @@ pub struct StageOut<'a> {
     /// Store the positions (the last stage of a step: `x'`).
     pub store_x: bool,
     /// A second sum stored into a row over beads `0..m` (the last stage of a step: `v'`).
-    pub v: Option<(Sum<'a>, &'a mut [f64])>,
+    pub v: Option<(&'a Sum<'a>, &'a mut [f64])>,
 }
 
 impl Chain {
     /// True when [`Chain::stage`] has a one-pass kernel for this chain at the kernels' level:
-    /// the elastic Hertz law at AVX2 or AVX-512.
+    /// the elastic Hertz law at AVX2 or AVX-512. (The engines also ask for
+    /// [`ONE_PASS_MIN_BEADS`] beads.)
     pub fn has_one_pass_stage(&self) -> bool {
         let level = crate::simd::level();
         #[cfg(target_arch = "x86_64")]
@@ -176,7 +182,7 @@ impl Chain {
     /// Panics unless [`Chain::has_one_pass_stage`] and [`has_straight_line`]; `1 <= m <= N`.
     pub fn stage(&self, xs: &Sum, out: StageOut, a: &mut [f64], m: usize) {
         assert!(self.has_one_pass_stage(), "no one-pass stage kernel here");
-        let vs = out.v.as_ref().map(|(s, _)| s);
+        let vs = out.v.as_ref().map(|(s, _)| *s);
         assert!(
             has_straight_line(xs, vs),
             "no one-pass kernel for this shape"
