@@ -167,7 +167,7 @@ pub struct RkScheme {
     /// Stage accelerations `A_i`.
     fs: Vec<Vec<f64>>,
     skip_inactive: bool,
-    /// Every stage of the tableau has a straight-line one-pass kernel ([`rk_one_pass`]).
+    /// Every stage of the tableau has a one-pass kernel ([`one_pass_shapes`]).
     one_pass: bool,
 }
 
@@ -188,7 +188,7 @@ impl RkMethod {
             info,
             dt,
             RkScheme {
-                one_pass: rk_one_pass(&tab),
+                one_pass: one_pass_shapes(&tab),
                 tab,
                 vs: Vec::new(),
                 fs: Vec::new(),
@@ -236,7 +236,7 @@ impl FixedScheme for RkScheme {
         // arrays were never written beyond any earlier `hi`, and `hi` never shrinks.
         region.prepare(next, hi);
         if self.one_pass && hi >= stage::ONE_PASS_MIN_BEADS && chain.has_one_pass_stage() {
-            self.advance_one_pass(chain, h, cur, next, hi);
+            one_pass_step(&self.tab, chain, h, cur, next, &mut self.fs, hi);
         } else {
             self.advance_passes(chain, h, cur, next, hi);
         }
@@ -291,54 +291,6 @@ impl RkScheme {
         combine(&mut next.v[..hi], v0, tv.get());
         chain.accelerations_xv_prefix(&next.x, &next.v, &mut next.a, hi);
     }
-
-    /// The same step, bit for bit, with each stage in one pass ([`Chain::stage`]): `X_i`
-    /// formed in registers, each `V_k` in it formed there again from `v` and the stage
-    /// accelerations, so that neither is stored (elastic chains, whose forces do not read
-    /// `V_i`).
-    fn advance_one_pass(
-        &mut self,
-        chain: &Chain,
-        h: f64,
-        cur: &State,
-        next: &mut State,
-        hi: usize,
-    ) {
-        let (x0, v0, a0) = (&cur.x[..hi], &cur.v[..hi], &cur.a[..hi]);
-        for i in 1..self.tab.stages() {
-            let (fs_done, fs_rest) = self.fs.split_at_mut(i);
-            let xs = rk_stage_sum(&self.tab, i, h, [x0, v0, a0], rows(fs_done, hi).get());
-            let out = StageOut {
-                x: &mut next.x,
-                store_x: false,
-                v: None,
-            };
-            chain.stage(&xs, out, &mut fs_rest[0], hi);
-        }
-        let (xs, vs) = rk_end_sums(&self.tab, h, [x0, v0, a0], rows(&self.fs, hi).get());
-        let out = StageOut {
-            x: &mut next.x,
-            store_x: true,
-            v: Some((&vs, &mut next.v)),
-        };
-        chain.stage(&xs, out, &mut next.a, hi);
-    }
-}
-
-/// True when every stage of `tab`, and its step end, has a straight-line one-pass kernel
-/// (the shapes depend on the tableau's zeros only).
-fn rk_one_pass(tab: &ButcherTableau) -> bool {
-    let s = tab.stages();
-    // A nested sum of s outer terms holds at most s (s + 1) / 2 inner terms.
-    if s + 1 > stage::MAX_TERMS || s * (s + 1) / 2 > stage::MAX_INNER {
-        return false;
-    }
-    let fs = [&[][..]; stage::MAX_TERMS];
-    let base = [&[][..]; 3];
-    (1..s).all(|i| stage::has_straight_line(&rk_stage_sum(tab, i, 1.0, base, &fs[..i]), None)) && {
-        let (xs, vs) = rk_end_sums(tab, 1.0, base, &fs[..s]);
-        stage::has_straight_line(&xs, Some(&vs))
-    }
 }
 
 /// `X_i = x + h a_i0 v + sum_k h a_ik V_k` (`i >= 1`) as a nested sum over `[x, v, a]` and the
@@ -389,6 +341,100 @@ fn rk_end_sums<'a>(
     (xs, vs)
 }
 
+/// The sums of an engine's one-pass step: each stage's positions and the step end's `x'` and
+/// `v'`, over the rows `[x, v, a]` of the step's start and the stage accelerations `fs`
+/// (index 0 unused), with the operations of the engine's passes.
+trait OnePassSums {
+    fn stages(&self) -> usize;
+    /// True when the sums fit a [`Sum`] (checked before any is built).
+    fn fits(&self) -> bool;
+    /// Stage `i >= 1`'s positions `X_i`.
+    fn stage_sum<'a>(&self, i: usize, h: f64, base: [&'a [f64]; 3], fs: &[&'a [f64]]) -> Sum<'a>;
+    /// `x'` and `v'`.
+    fn end_sums<'a>(&self, h: f64, base: [&'a [f64]; 3], fs: &[&'a [f64]]) -> (Sum<'a>, Sum<'a>);
+}
+
+impl OnePassSums for ButcherTableau {
+    fn stages(&self) -> usize {
+        self.stages()
+    }
+    fn fits(&self) -> bool {
+        // A nested sum of s outer terms holds at most s (s + 1) / 2 inner terms.
+        let s = self.stages();
+        s < stage::MAX_TERMS && s * (s + 1) / 2 <= stage::MAX_INNER
+    }
+    fn stage_sum<'a>(&self, i: usize, h: f64, base: [&'a [f64]; 3], fs: &[&'a [f64]]) -> Sum<'a> {
+        rk_stage_sum(self, i, h, base, fs)
+    }
+    fn end_sums<'a>(&self, h: f64, base: [&'a [f64]; 3], fs: &[&'a [f64]]) -> (Sum<'a>, Sum<'a>) {
+        rk_end_sums(self, h, base, fs)
+    }
+}
+
+impl OnePassSums for NystromTableau {
+    fn stages(&self) -> usize {
+        self.stages()
+    }
+    fn fits(&self) -> bool {
+        self.stages() + 1 < stage::MAX_TERMS
+    }
+    fn stage_sum<'a>(&self, i: usize, h: f64, base: [&'a [f64]; 3], fs: &[&'a [f64]]) -> Sum<'a> {
+        rkn_stage_sum(self, i, h, base, fs)
+    }
+    fn end_sums<'a>(&self, h: f64, base: [&'a [f64]; 3], fs: &[&'a [f64]]) -> (Sum<'a>, Sum<'a>) {
+        rkn_end_sums(self, h, base, fs)
+    }
+}
+
+/// True when every stage of `tab`, and its step end, has a one-pass kernel (the shapes
+/// depend on the tableau's zeros only).
+fn one_pass_shapes<T: OnePassSums>(tab: &T) -> bool {
+    let s = tab.stages();
+    if !tab.fits() {
+        return false;
+    }
+    let fs = [&[][..]; stage::MAX_TERMS];
+    let base = [&[][..]; 3];
+    (1..s).all(|i| stage::has_straight_line(&tab.stage_sum(i, 1.0, base, &fs[..i]), None)) && {
+        let (xs, vs) = tab.end_sums(1.0, base, &fs[..s]);
+        stage::has_straight_line(&xs, Some(&vs))
+    }
+}
+
+/// A step, bit for bit the engine's passes, with each stage in one pass ([`Chain::stage`]):
+/// `X_i` formed in registers and never stored (for Runge-Kutta, each `V_k` in it formed
+/// there again from `v` and the stage accelerations, so that no `V_i` is stored either:
+/// elastic chains, whose forces do not read `V_i`); the last sweep writes `x'`, `v'`, `a'`.
+#[allow(clippy::too_many_arguments)]
+fn one_pass_step<T: OnePassSums>(
+    tab: &T,
+    chain: &Chain,
+    h: f64,
+    cur: &State,
+    next: &mut State,
+    fs: &mut [Vec<f64>],
+    hi: usize,
+) {
+    let base = [&cur.x[..hi], &cur.v[..hi], &cur.a[..hi]];
+    for i in 1..tab.stages() {
+        let (fs_done, fs_rest) = fs.split_at_mut(i);
+        let xs = tab.stage_sum(i, h, base, rows(fs_done, hi).get());
+        let out = StageOut {
+            x: &mut next.x,
+            store_x: false,
+            v: None,
+        };
+        chain.stage(&xs, out, &mut fs_rest[0], hi);
+    }
+    let (xs, vs) = tab.end_sums(h, base, rows(fs, hi).get());
+    let out = StageOut {
+        x: &mut next.x,
+        store_x: true,
+        v: Some((&vs, &mut next.v)),
+    };
+    chain.stage(&xs, out, &mut next.a, hi);
+}
+
 /// Adds the inner terms of a stage velocity `V_k = v + h a_k0 a + sum_j h a_kj A_j` (`row` is
 /// row `k` of the tableau) to the last term of `xs`, zero weights skipped as the pass forming
 /// `V_k` skips them.
@@ -437,7 +483,7 @@ pub struct RknScheme {
     /// Stage accelerations `F_i`.
     fs: Vec<Vec<f64>>,
     skip_inactive: bool,
-    /// Every stage of the tableau has a straight-line one-pass kernel ([`rkn_one_pass`]).
+    /// Every stage of the tableau has a one-pass kernel ([`one_pass_shapes`]).
     one_pass: bool,
 }
 
@@ -458,7 +504,7 @@ impl RknMethod {
             info,
             dt,
             RknScheme {
-                one_pass: rkn_one_pass(&tab),
+                one_pass: one_pass_shapes(&tab),
                 tab,
                 fs: Vec::new(),
                 skip_inactive,
@@ -502,7 +548,7 @@ impl FixedScheme for RknScheme {
         };
         region.prepare(next, hi);
         if self.one_pass && hi >= stage::ONE_PASS_MIN_BEADS && chain.has_one_pass_stage() {
-            self.advance_one_pass(chain, h, cur, next, hi);
+            one_pass_step(&self.tab, chain, h, cur, next, &mut self.fs, hi);
         } else {
             self.advance_passes(chain, h, cur, next, hi);
         }
@@ -551,50 +597,6 @@ impl RknScheme {
         combine(&mut next.x[..hi], x0, tx.get());
         combine(&mut next.v[..hi], v0, tv.get());
         chain.accelerations_prefix(&next.x, &mut next.a, hi);
-    }
-
-    /// The same step, bit for bit, with each stage in one pass ([`Chain::stage`]): `X_i`
-    /// formed in registers and never stored.
-    fn advance_one_pass(
-        &mut self,
-        chain: &Chain,
-        h: f64,
-        cur: &State,
-        next: &mut State,
-        hi: usize,
-    ) {
-        let (x0, v0, a0) = (&cur.x[..hi], &cur.v[..hi], &cur.a[..hi]);
-        for i in 1..self.tab.stages() {
-            let (fs_done, fs_rest) = self.fs.split_at_mut(i);
-            let xs = rkn_stage_sum(&self.tab, i, h, [x0, v0, a0], rows(fs_done, hi).get());
-            let out = StageOut {
-                x: &mut next.x,
-                store_x: false,
-                v: None,
-            };
-            chain.stage(&xs, out, &mut fs_rest[0], hi);
-        }
-        let (xs, vs) = rkn_end_sums(&self.tab, h, [x0, v0, a0], rows(&self.fs, hi).get());
-        let out = StageOut {
-            x: &mut next.x,
-            store_x: true,
-            v: Some((&vs, &mut next.v)),
-        };
-        chain.stage(&xs, out, &mut next.a, hi);
-    }
-}
-
-/// [`rk_one_pass`] for a Runge-Kutta-Nyström tableau.
-fn rkn_one_pass(tab: &NystromTableau) -> bool {
-    let s = tab.stages();
-    if s + 2 > stage::MAX_TERMS {
-        return false;
-    }
-    let fs = [&[][..]; stage::MAX_TERMS];
-    let base = [&[][..]; 3];
-    (1..s).all(|i| stage::has_straight_line(&rkn_stage_sum(tab, i, 1.0, base, &fs[..i]), None)) && {
-        let (xs, vs) = rkn_end_sums(tab, 1.0, base, &fs[..s]);
-        stage::has_straight_line(&xs, Some(&vs))
     }
 }
 
@@ -660,8 +662,8 @@ mod tests {
     fn registry_tableaus_have_one_pass_stages() {
         for m in METHODS {
             match m.scheme {
-                Scheme::RungeKutta(t) => assert!(super::rk_one_pass(&t()), "{}", m.info.name),
-                Scheme::Nystrom(t) => assert!(super::rkn_one_pass(&t()), "{}", m.info.name),
+                Scheme::RungeKutta(t) => assert!(super::one_pass_shapes(&t()), "{}", m.info.name),
+                Scheme::Nystrom(t) => assert!(super::one_pass_shapes(&t()), "{}", m.info.name),
                 _ => {}
             }
         }
@@ -674,7 +676,7 @@ mod tests {
             ],
             vec![1.0 / 8.0, 3.0 / 8.0, 3.0 / 8.0, 1.0 / 8.0],
         );
-        assert!(!super::rk_one_pass(&three_eighths));
+        assert!(!super::one_pass_shapes(&three_eighths));
     }
 
     /// The eight order conditions of an order-4 Runge-Kutta method (the Butcher trees up
