@@ -38,17 +38,11 @@ fn go(
     chain: &Chain,
     name: &str,
     pair: &NystromPair,
-    land: bool,
-    full: bool,
+    opts: Options,
     rtol: f64,
     bead: usize,
 ) -> (RunOutput, Option<usize>) {
     let entry = find(name).unwrap();
-    let opts = Options {
-        land_releases: land,
-        full_sweep: full,
-        ..Options::default()
-    };
     let s = Settings {
         dt: 1e-8,
         rtol,
@@ -68,6 +62,16 @@ fn go(
         .unwrap_or_else(|e| panic!("{name}: {e}"));
     let active = m.active_len();
     (out, active)
+}
+
+/// The engine options: release landing, full sweep, stages as passes.
+fn opts(land: bool, full: bool, passes: bool) -> Options {
+    Options {
+        land_releases: land,
+        full_sweep: full,
+        stage_passes: passes,
+        ..Options::default()
+    }
 }
 
 fn bits(v: &[f64]) -> Vec<u64> {
@@ -128,8 +132,8 @@ fn active_region_changes_no_bit() {
     for gamma in [0.5, 1.0] {
         let chain = paper_chain(120, gamma).build().unwrap();
         for (name, pair, land) in pairs() {
-            let (fast, active) = go(&chain, name, &pair, land, false, 1e-8, 60);
-            let (full, none) = go(&chain, name, &pair, land, true, 1e-8, 60);
+            let (fast, active) = go(&chain, name, &pair, opts(land, false, false), 1e-8, 60);
+            let (full, none) = go(&chain, name, &pair, opts(land, true, false), 1e-8, 60);
             assert_eq!(none, None, "{name}: full sweep reports no region");
             compare(&format!("{name} gamma {gamma}"), &fast, &full);
             let active = active.unwrap();
@@ -140,6 +144,27 @@ fn active_region_changes_no_bit() {
             println!(
                 "{name:15} gamma {gamma}: {} evaluations, active {active} of 120",
                 fast.stats.counters.force_evaluations
+            );
+        }
+    }
+}
+
+/// On an elastic Hertz chain at AVX2 or AVX-512, the pairs' inner stages run in one pass
+/// (positions summed in registers and fed to the force sweep) on sweeps of at least
+/// `ONE_PASS_MIN_BEADS` beads; that must give the bits of the passes. The full sweep of a
+/// 600-bead chain takes them; `Options::stage_passes` takes the passes.
+#[test]
+fn one_pass_stages_change_no_bit() {
+    const { assert!(600 >= granchain::kernels::stage::ONE_PASS_MIN_BEADS) };
+    for gamma in [0.5, 1.0] {
+        let chain = paper_chain(600, gamma).build().unwrap();
+        for (name, pair, land) in pairs() {
+            let (one_pass, _) = go(&chain, name, &pair, opts(land, true, false), 1e-8, 40);
+            let (passes, _) = go(&chain, name, &pair, opts(land, true, true), 1e-8, 40);
+            compare(
+                &format!("{name} gamma {gamma}, one pass"),
+                &one_pass,
+                &passes,
             );
         }
     }

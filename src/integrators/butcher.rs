@@ -422,6 +422,7 @@ fn one_pass_step<T: OnePassSums>(
         let out = StageOut {
             x: &mut next.x,
             store_x: false,
+            sum_past_m: false,
             v: None,
         };
         chain.stage(&xs, out, &mut fs_rest[0], hi);
@@ -430,6 +431,7 @@ fn one_pass_step<T: OnePassSums>(
     let out = StageOut {
         x: &mut next.x,
         store_x: true,
+        sum_past_m: false,
         v: Some((&vs, &mut next.v)),
     };
     chain.stage(&xs, out, &mut next.a, hi);

@@ -96,7 +96,12 @@ pub(super) unsafe fn stage<
     let n = chain.len();
     assert!(chain.stiffness.len() + 1 >= n && chain.rest_overlap.len() + 1 >= n);
     assert!(chain.inv_mass.len() >= n && a.len() >= m);
-    let StageOut { x, store_x, v } = out;
+    let StageOut {
+        x,
+        store_x,
+        sum_past_m,
+        v,
+    } = out;
     let lx = Lanes::new(xs);
     let (vs, vp) = match v {
         Some((s, row)) => (Some((Lanes::new(s), s)), row.as_mut_ptr()),
@@ -115,6 +120,14 @@ pub(super) unsafe fn stage<
     } else {
         0.0
     };
+    // Bead m, the right-hand partner of the last contact swept, when m < N.
+    let x_m = if m == n {
+        0.0
+    } else if sum_past_m {
+        xs.at(m)
+    } else {
+        *xp.add(m)
+    };
     let sweep = Sweep::<PRE, NESTED, NT, MASK, NV> {
         xs,
         lx,
@@ -122,6 +135,7 @@ pub(super) unsafe fn stage<
         k,
         d0,
         m,
+        x_m,
         store_x,
         vs: vs.as_ref().map(|(l, s)| (l, *s)),
         vp,
@@ -177,11 +191,7 @@ pub(super) unsafe fn stage<
     while i < m {
         let xi = xs.at(i);
         let f = if i + 1 < n {
-            let xr = if i + 1 < m {
-                xs.at(i + 1)
-            } else {
-                *xp.add(i + 1)
-            };
+            let xr = if i + 1 < m { xs.at(i + 1) } else { x_m };
             let mut d = xi - xr;
             if PRE {
                 d += chain.rest_overlap[i];
@@ -219,6 +229,7 @@ struct Sweep<
     k: *const f64,
     d0: *const f64,
     m: usize,
+    x_m: f64,
     store_x: bool,
     vs: Option<(&'a Lanes, &'a Sum<'a>)>,
     vp: *mut f64,
@@ -237,7 +248,7 @@ impl<const PRE: bool, const NESTED: bool, const NT: usize, const MASK: u32, cons
         } else if j < self.m {
             _mm256_set1_pd(self.xs.at(j))
         } else {
-            _mm256_set1_pd(*self.xp.add(j))
+            _mm256_set1_pd(self.x_m)
         }
     }
 

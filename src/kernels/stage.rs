@@ -151,12 +151,14 @@ pub const ONE_PASS_MIN_BEADS: usize = 512;
 
 /// What a one-pass stage writes besides the accelerations.
 pub struct StageOut<'a> {
-    /// The positions' row (`N` beads): bead `m` is read as the force kernel reads it (zero,
-    /// the caller's contract when `m < N`); beads `0..m` are overwritten by the sum when
-    /// `store_x`.
+    /// The positions' row (`N` beads): bead `m` is read from it as the force kernel reads it
+    /// (unless `sum_past_m`); beads `0..m` are overwritten by the sum when `store_x`.
     pub x: &'a mut [f64],
     /// Store the positions (the last stage of a step: `x'`).
     pub store_x: bool,
+    /// Bead `m` (when `m < N`) is the sum's, not the row's: the sum covers `m + 1` beads (as
+    /// when the passes form one bead more than the force kernel writes).
+    pub sum_past_m: bool,
     /// A second sum stored into a row over beads `0..m` (the last stage of a step: `v'`).
     pub v: Option<(&'a Sum<'a>, &'a mut [f64])>,
 }
@@ -189,6 +191,7 @@ impl Chain {
         );
         let n = self.len();
         assert!(1 <= m && m <= n && out.x.len() == n && a.len() == n && xs.covers(m));
+        assert!(!out.sum_past_m || m == n || xs.covers(m + 1));
         if let Some((vs, row)) = &out.v {
             assert!(vs.base.is_none() && vs.covers(m) && row.len() >= m);
         }
@@ -240,13 +243,16 @@ macro_rules! shapes {
 }
 
 // Runge-Kutta-Nyström stages of up to five terms and their step ends (`x'` of one term
-// fewer or as many as `v'`: the last position weight of a tableau is often zero), and the
+// fewer or as many as `v'`: the last position weight of a tableau is often zero), the inner
+// stages of the embedded pairs of up to eight terms (RKN6(4), DOPRI5; DOP853's reach 12 and
+// run the passes), and the
 // stages and step end of subdiagonal Runge-Kutta tableaus (classical RK4: `V_1 = v`, then
 // each `V_k = v + h a_k,k-1 A_k-1`).
 shapes! {
     (false, 2, 0, 0), (false, 3, 0, 0), (false, 4, 0, 0), (false, 5, 0, 0),
     (false, 2, 0, 2), (false, 2, 0, 3), (false, 3, 0, 3), (false, 3, 0, 4),
     (false, 4, 0, 4), (false, 4, 0, 5), (false, 5, 0, 5),
+    (false, 6, 0, 0), (false, 7, 0, 0), (false, 8, 0, 0),
     (true, 1, 0b0, 0), (true, 1, 0b1, 0),
     (true, 4, 0b1110, 4),
 }

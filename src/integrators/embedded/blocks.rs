@@ -7,6 +7,9 @@
 // readable and vectorise as well as zips.
 #![allow(clippy::needless_range_loop)]
 
+use super::NystromPair;
+use crate::kernels::stage::{self, Sum};
+
 /// `out = x0 + ch v0 + h2 sum_k w_k F_k` over the stages `k < w.len()` held in `fs`
 /// (stage-major, `n` per stage), for beads `0..out.len()`.
 #[allow(clippy::too_many_arguments)]
@@ -52,6 +55,68 @@ pub(super) fn velocities(v0: &[f64], fs: &[f64], n: usize, w: &[f64], h: f64, ou
             }
         }
     })
+}
+
+/// [`positions`] as a [`Sum`] over beads `0..b` of `[x0, v0]` and the stage rows `fs` (each
+/// `b` beads), for the one-pass stages: `(x0 + ch v0) + h2 w_0 F_0`, then `+ h2 w_k F_k` for
+/// every non-zero `w_k`, the operations of [`positions_blocked`].
+pub(super) fn positions_sum<'a>(
+    [x0, v0]: [&'a [f64]; 2],
+    fs: &[&'a [f64]],
+    w: &[f64],
+    ch: f64,
+    h2: f64,
+) -> Sum<'a> {
+    let mut xs = Sum::plain(x0);
+    xs.push(ch, v0);
+    xs.push(h2 * w[0], fs[0]);
+    for (k, &wk) in w.iter().enumerate().skip(1) {
+        let wk = h2 * wk;
+        if wk != 0.0 {
+            xs.push(wk, fs[k]);
+        }
+    }
+    xs
+}
+
+/// True when every inner stage of `pair` has a one-pass kernel (the shapes depend on the
+/// pair's zeros only).
+pub(super) fn one_pass_shapes(pair: &NystromPair) -> bool {
+    let s = pair.stages();
+    let fs = [&[][..]; MAX_STAGES];
+    s <= MAX_STAGES
+        && (1..s.saturating_sub(1)).all(|i| {
+            pair.abar[i].len() + 2 <= stage::MAX_TERMS
+                && stage::has_straight_line(
+                    &positions_sum([&[], &[]], &fs, &pair.abar[i], 1.0, 1.0),
+                    None,
+                )
+        })
+}
+
+/// The first `b` beads of each of the stages in `fs` (stage-major, `n` per stage), without
+/// allocating.
+pub(super) fn stage_rows(fs: &[f64], n: usize, b: usize) -> StageRows<'_> {
+    let mut r = StageRows {
+        items: [&[][..]; MAX_STAGES],
+        len: fs.len() / n,
+    };
+    for (k, item) in r.items.iter_mut().enumerate().take(r.len) {
+        *item = &fs[k * n..k * n + b];
+    }
+    r
+}
+
+/// Stage rows borrowed as slices (see [`stage_rows`]).
+pub(super) struct StageRows<'a> {
+    items: [&'a [f64]; MAX_STAGES],
+    len: usize,
+}
+
+impl<'a> StageRows<'a> {
+    pub(super) fn get(&self) -> &[&'a [f64]] {
+        &self.items[..self.len]
+    }
 }
 
 /// Most stages of a pair (DOP853 has 12).

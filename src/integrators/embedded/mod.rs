@@ -124,7 +124,8 @@ pub use release::quintic_falling_zero;
 use crate::integrators::active::ActiveRegion;
 use crate::integrators::scales::tolerances;
 use crate::integrators::{Counters, Integrator, MethodInfo, Settings};
-use blocks::positions;
+use crate::kernels::stage::StageOut;
+use blocks::{positions, stage_rows};
 use dense::dense_point;
 
 use crate::chain::Chain;
@@ -141,6 +142,9 @@ pub struct Options {
     /// Sweep every bead in every stage (no active region); the same bits, slower. For the
     /// test that compares the two.
     pub full_sweep: bool,
+    /// Run every stage as passes (positions into a row, then the force kernel) where the
+    /// one-pass stages would run; the same bits. For the test that compares the two.
+    pub stage_passes: bool,
     /// Give each inner sub-step point `a = accelerations(x)` (one counted force evaluation
     /// each) instead of the quintic's second derivative (module docs). For the study that
     /// compares the two.
@@ -166,6 +170,8 @@ pub struct EngineStats {
 pub struct Embedded {
     info: &'static MethodInfo,
     pair: NystromPair,
+    /// Every inner stage of the pair has a one-pass kernel ([`blocks::positions_sum`]).
+    one_pass: bool,
     settings: Settings,
     opts: Options,
     n: usize,
@@ -214,6 +220,7 @@ impl Embedded {
     pub fn new(info: &'static MethodInfo, pair: NystromPair, s: &Settings, opts: Options) -> Self {
         Embedded {
             info,
+            one_pass: blocks::one_pass_shapes(&pair),
             pair,
             settings: *s,
             opts,
@@ -270,11 +277,37 @@ impl Embedded {
         let s = self.pair.stages();
         let h2 = h * h;
         let (b, ka) = (self.sweep_end, self.kernel_bound());
+        let one_pass = self.one_pass
+            && !self.damped
+            && !self.opts.stage_passes
+            && ka >= crate::kernels::stage::ONE_PASS_MIN_BEADS
+            && chain.has_one_pass_stage();
         for i in 1..s - 1 {
             if self.damped {
                 self.stage_velocities(i, h, b);
             }
             let (done, rest) = self.fs.split_at_mut(i * n);
+            if one_pass {
+                // The positions summed in registers and fed to the force sweep, bit for bit
+                // the two passes below (which form bead `ka` too when `ka < b`).
+                let rows = stage_rows(done, n, b);
+                let xs = blocks::positions_sum(
+                    [&self.x0[..b], &self.v0[..b]],
+                    rows.get(),
+                    &self.pair.abar[i],
+                    self.pair.c[i] * h,
+                    h2,
+                );
+                let out = StageOut {
+                    x: &mut self.xs,
+                    store_x: false,
+                    sum_past_m: ka < b,
+                    v: None,
+                };
+                chain.stage(&xs, out, &mut rest[..n], ka);
+                counters.force_evaluations += 1;
+                continue;
+            }
             positions(
                 &self.x0,
                 &self.v0,
