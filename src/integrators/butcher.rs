@@ -226,16 +226,8 @@ impl FixedScheme for RkScheme {
     ) -> u64 {
         self.ensure_scratch(chain.len()); // no-op after `prepare`
         let s = self.tab.stages();
-        let n = chain.len();
-        let hi = if self.skip_inactive {
-            (region.active + s).min(n)
-        } else {
-            n
-        };
-        // Beads hi.. of `next` are zero (stage positions are formed in `next.x`); the stage
-        // arrays were never written beyond any earlier `hi`, and `hi` never shrinks.
-        region.prepare(next, hi);
-        if self.one_pass && hi >= stage::ONE_PASS_MIN_BEADS && chain.has_one_pass_stage() {
+        let hi = sweep_bound(self.skip_inactive, s, chain.len(), next, region);
+        if self.one_pass && chain.takes_one_pass(hi) {
             one_pass_step(&self.tab, chain, h, cur, next, &mut self.fs, hi);
         } else {
             self.advance_passes(chain, h, cur, next, hi);
@@ -291,6 +283,26 @@ impl RkScheme {
         combine(&mut next.v[..hi], v0, tv.get());
         chain.accelerations_xv_prefix(&next.x, &next.v, &mut next.a, hi);
     }
+}
+
+/// The beads a step of `s` stages sweeps: the active region and the `s` beads beyond it that
+/// its stages can set in motion (`skip_inactive`), else all `n`. Beads from there on of `next`
+/// are zeroed: stage positions are formed in `next.x`, the stage arrays were never written
+/// beyond any earlier bound, and the bound never shrinks.
+fn sweep_bound(
+    skip_inactive: bool,
+    s: usize,
+    n: usize,
+    next: &mut State,
+    region: &mut ActiveRegion,
+) -> usize {
+    let hi = if skip_inactive {
+        (region.active + s).min(n)
+    } else {
+        n
+    };
+    region.prepare(next, hi);
+    hi
 }
 
 /// `X_i = x + h a_i0 v + sum_k h a_ik V_k` (`i >= 1`) as a nested sum over `[x, v, a]` and the
@@ -542,14 +554,8 @@ impl FixedScheme for RknScheme {
     ) -> u64 {
         self.ensure_scratch(chain.len()); // no-op after `prepare`
         let s = self.tab.stages();
-        let n = chain.len();
-        let hi = if self.skip_inactive {
-            (region.active + s).min(n)
-        } else {
-            n
-        };
-        region.prepare(next, hi);
-        if self.one_pass && hi >= stage::ONE_PASS_MIN_BEADS && chain.has_one_pass_stage() {
+        let hi = sweep_bound(self.skip_inactive, s, chain.len(), next, region);
+        if self.one_pass && chain.takes_one_pass(hi) {
             one_pass_step(&self.tab, chain, h, cur, next, &mut self.fs, hi);
         } else {
             self.advance_passes(chain, h, cur, next, hi);

@@ -239,8 +239,7 @@ impl<const PRE: bool, const NESTED: bool, const NT: usize, const MASK: u32, cons
     Sweep<'_, PRE, NESTED, NT, MASK, NV>
 {
     /// The positions of beads j..j+4 given that bead j exists: whole when the chunk lies in
-    /// 0..m, else only lane 0 is used (bead m, when m < N, read from the row as the force
-    /// kernel reads it).
+    /// 0..m, else only lane 0 is used (bead m, when m < N, is `x_m`).
     #[inline(always)]
     unsafe fn ahead(&self, j: usize) -> __m256d {
         if j + 4 <= self.m {

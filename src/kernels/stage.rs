@@ -29,7 +29,6 @@ pub const MAX_INNER: usize = 16;
 /// `((first + w_1 s_1) + w_2 s_2) + ...`. Each term `s_t` is a row, or, in a nested sum,
 /// `((base + u_1 r_1) + u_2 r_2) + ...` with its own inner terms (a Runge-Kutta stage
 /// velocity `V_k` formed from `v` and the stage accelerations, as its own pass forms it).
-#[derive(Clone, Copy)]
 pub struct Sum<'a> {
     pub(crate) first: &'a [f64],
     /// The base row of every outer term of a nested sum.
@@ -91,11 +90,11 @@ impl<'a> Sum<'a> {
         self.terms[self.len - 1].2 = self.inner_len;
     }
 
-    /// The inner terms of outer term `t`.
+    /// The inner terms of outer term `t` (none in a plain sum, whose ends are all 0).
     #[inline(always)]
     pub(crate) fn inner_of(&self, t: usize) -> &[(f64, &'a [f64])] {
         let start = if t == 0 { 0 } else { self.terms[t - 1].2 };
-        &self.inner[start.min(self.terms[t].2)..self.terms[t].2]
+        &self.inner[start..self.terms[t].2]
     }
 
     /// The sum at bead `j`, as the passes form it.
@@ -133,6 +132,17 @@ impl<'a> Sum<'a> {
         mask
     }
 
+    /// `(nested, terms, mask, velocity terms)`: what [`shapes!`] lists (0 velocity terms: no
+    /// velocity sum).
+    fn shape(&self, vs: Option<&Sum>) -> (bool, usize, u32, usize) {
+        (
+            self.base.is_some(),
+            self.len,
+            self.mask(),
+            vs.map_or(0, |s| s.len),
+        )
+    }
+
     /// True when every row holds at least `m` beads.
     pub(crate) fn covers(&self, m: usize) -> bool {
         self.first.len() >= m
@@ -164,9 +174,15 @@ pub struct StageOut<'a> {
 }
 
 impl Chain {
+    /// True when the engines take the one-pass stages for a sweep of `m` beads: the chain has
+    /// them ([`Chain::has_one_pass_stage`]) and `m` is at least [`ONE_PASS_MIN_BEADS`]. (The
+    /// tableau must also have their shapes, [`has_straight_line`].)
+    pub fn takes_one_pass(&self, m: usize) -> bool {
+        m >= ONE_PASS_MIN_BEADS && self.has_one_pass_stage()
+    }
+
     /// True when [`Chain::stage`] has a one-pass kernel for this chain at the kernels' level:
-    /// the elastic Hertz law at AVX2 or AVX-512. (The engines also ask for
-    /// [`ONE_PASS_MIN_BEADS`] beads.)
+    /// the elastic Hertz law at AVX2 or AVX-512.
     pub fn has_one_pass_stage(&self) -> bool {
         let level = crate::simd::level();
         #[cfg(target_arch = "x86_64")]
@@ -179,24 +195,20 @@ impl Chain {
     }
 
     /// One stage in one pass over beads `0..m`: `a[0..m] = accelerations(X)[0..m]` for the
-    /// positions `X = xs` (bead `m` of `out.x` when `m < N`, which must be zero), bit for bit
-    /// [`Chain::accelerations_prefix`] on `X` formed by the passes; and what `out` asks for.
-    /// Panics unless [`Chain::has_one_pass_stage`] and [`has_straight_line`]; `1 <= m <= N`.
+    /// positions `X = xs` (and, when `m < N`, bead `m` as [`StageOut::sum_past_m`] says), bit
+    /// for bit [`Chain::accelerations_prefix`] on `X` formed by the passes; and what `out`
+    /// asks for. Panics unless [`Chain::has_one_pass_stage`] and [`has_straight_line`];
+    /// `1 <= m <= N`.
     pub fn stage(&self, xs: &Sum, out: StageOut, a: &mut [f64], m: usize) {
         assert!(self.has_one_pass_stage(), "no one-pass stage kernel here");
-        let vs = out.v.as_ref().map(|(s, _)| *s);
-        assert!(
-            has_straight_line(xs, vs),
-            "no one-pass kernel for this shape"
-        );
+        let shape = xs.shape(out.v.as_ref().map(|(s, _)| *s));
+        assert!(straight_line(shape), "no one-pass kernel for this shape");
         let n = self.len();
         assert!(1 <= m && m <= n && out.x.len() == n && a.len() == n && xs.covers(m));
         assert!(!out.sum_past_m || m == n || xs.covers(m + 1));
         if let Some((vs, row)) = &out.v {
             assert!(vs.base.is_none() && vs.covers(m) && row.len() >= m);
         }
-        let nv = out.v.as_ref().map_or(0, |(s, _)| s.len);
-        let shape = (xs.base.is_some(), xs.len, xs.mask(), nv);
         #[cfg(target_arch = "x86_64")]
         // SAFETY: `has_one_pass_stage` checked that the CPU has AVX2.
         unsafe {
@@ -209,14 +221,18 @@ impl Chain {
     }
 }
 
+/// True when a stage of this shape has a one-pass kernel (the engines use the one-pass
+/// kernels only when all their stages have one).
+pub fn has_straight_line(xs: &Sum, vs: Option<&Sum>) -> bool {
+    straight_line(xs.shape(vs))
+}
+
 /// The shapes `(nested, terms, mask, velocity terms)` of [`Sum`] with a straight-line
 /// kernel (see [`Sum::mask`]; 0 velocity terms: no velocity sum), and the dispatch to them.
 macro_rules! shapes {
     ($( ($nested:literal, $nt:literal, $mask:literal, $nv:literal) ),* $(,)?) => {
-        /// True when a stage of this shape has a one-pass kernel (the engines use the
-        /// one-pass kernels only when all their stages have one).
-        pub fn has_straight_line(xs: &Sum, vs: Option<&Sum>) -> bool {
-            let shape = (xs.base.is_some(), xs.len, xs.mask(), vs.map_or(0, |s| s.len));
+        /// True when a [`Sum::shape`] has a one-pass kernel.
+        fn straight_line(shape: (bool, usize, u32, usize)) -> bool {
             matches!(shape, $( ($nested, $nt, $mask, $nv) )|*)
         }
 
@@ -243,11 +259,10 @@ macro_rules! shapes {
 }
 
 // Runge-Kutta-Nyström stages of up to five terms and their step ends (`x'` of one term
-// fewer or as many as `v'`: the last position weight of a tableau is often zero), the inner
-// stages of the embedded pairs of up to eight terms (RKN6(4), DOPRI5; DOP853's reach 12 and
-// run the passes), and the
-// stages and step end of subdiagonal Runge-Kutta tableaus (classical RK4: `V_1 = v`, then
-// each `V_k = v + h a_k,k-1 A_k-1`).
+// fewer or as many as `v'`: the last position weight of a tableau is often zero); the inner
+// stages of the embedded pairs, up to eight terms (RKN6(4), DOPRI5; DOP853's reach ten and
+// run the passes); and the stages and step end of subdiagonal Runge-Kutta tableaus
+// (classical RK4: `V_1 = v`, then each `V_k = v + h a_k,k-1 A_k-1`).
 shapes! {
     (false, 2, 0, 0), (false, 3, 0, 0), (false, 4, 0, 0), (false, 5, 0, 0),
     (false, 2, 0, 2), (false, 2, 0, 3), (false, 3, 0, 3), (false, 3, 0, 4),

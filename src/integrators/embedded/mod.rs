@@ -277,11 +277,7 @@ impl Embedded {
         let s = self.pair.stages();
         let h2 = h * h;
         let (b, ka) = (self.sweep_end, self.kernel_bound());
-        let one_pass = self.one_pass
-            && !self.damped
-            && !self.opts.stage_passes
-            && ka >= crate::kernels::stage::ONE_PASS_MIN_BEADS
-            && chain.has_one_pass_stage();
+        let one_pass = self.one_pass && !self.opts.stage_passes && chain.takes_one_pass(ka);
         for i in 1..s - 1 {
             if self.damped {
                 self.stage_velocities(i, h, b);
