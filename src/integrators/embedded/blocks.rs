@@ -1,7 +1,17 @@
-//! The per-bead sweeps of the engine, in blocks of `LANES` beads held in registers and
-//! compiled for the widest SIMD level: stage positions, the error norm's sum of squares, the
-//! dense-output point and the sub-step estimate. Each performs the same operations per bead,
-//! in the same order, as the plain one-pass-per-stage loops (bitwise; tests/bitwise_simd.rs).
+//! The per-bead sweeps of the engine, compiled for the widest SIMD level: stage positions,
+//! the error norm's sum of squares, the dense-output point and the sub-step estimate. Each
+//! performs the same operations per bead, in the same order, as the plain one-pass-per-stage
+//! loops (bitwise; tests/bitwise_simd.rs).
+//!
+//! # Straight-line sums
+//!
+//! The stage positions and the error norm first reduce a sum `sum_k w_k F_k` over the stage
+//! rows to its [`Terms`] (the stages with a non-zero weight, in stage order), and the sweep is
+//! compiled for each number of terms ([`by_len!`]): the loop over the terms is unrolled and
+//! each bead is one straight line of loads, multiplies and adds. With the loop over the terms
+//! inside the bead loop (a zero test and a reloaded row per term) these sweeps ran 1.35-1.6x
+//! slower on 200-bead rows. The dense output keeps that form: its three sums per stage fill
+//! the registers, and an unrolled line of twelve stages (DOP853) was not vectorised.
 
 // The per-bead loops index several arrays of one length at once; plain indices keep them
 // readable and vectorise as well as zips.
@@ -10,8 +20,36 @@
 use super::NystromPair;
 use crate::kernels::stage::{self, Sum};
 
+/// Calls `f::<K>(args)` with `K` the number of terms, so that each count has its own
+/// straight-line sweep (module docs).
+macro_rules! by_len {
+    ($len:expr, $f:ident($($arg:expr),*)) => {
+        match $len {
+            0 => $f::<0>($($arg),*),
+            1 => $f::<1>($($arg),*),
+            2 => $f::<2>($($arg),*),
+            3 => $f::<3>($($arg),*),
+            4 => $f::<4>($($arg),*),
+            5 => $f::<5>($($arg),*),
+            6 => $f::<6>($($arg),*),
+            7 => $f::<7>($($arg),*),
+            8 => $f::<8>($($arg),*),
+            9 => $f::<9>($($arg),*),
+            10 => $f::<10>($($arg),*),
+            11 => $f::<11>($($arg),*),
+            12 => $f::<12>($($arg),*),
+            13 => $f::<13>($($arg),*),
+            14 => $f::<14>($($arg),*),
+            15 => $f::<15>($($arg),*),
+            16 => $f::<16>($($arg),*),
+            _ => unreachable!("a sum has at most MAX_STAGES terms"),
+        }
+    };
+}
+
 /// `out = x0 + ch v0 + h2 sum_k w_k F_k` over the stages `k < w.len()` held in `fs`
-/// (stage-major, `n` per stage), for beads `0..out.len()`.
+/// (stage-major, `n` per stage), for beads `0..out.len()`: `(x0 + ch v0) + h2 w_0 F_0`, then
+/// `+ h2 w_k F_k` for every non-zero `h2 w_k`.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn positions(
     x0: &[f64],
@@ -23,15 +61,174 @@ pub(super) fn positions(
     h2: f64,
     out: &mut [f64],
 ) {
+    let b = out.len();
     let mut ws = [0.0f64; MAX_STAGES];
-    let nw = w.len();
     for (d, &wk) in ws.iter_mut().zip(w) {
         *d = h2 * wk;
     }
-    crate::dispatch!(
-        crate::simd::level(),
-        positions_blocked(x0, v0, fs, n, &ws[..nw], ch, out)
-    )
+    let t = Terms::new(fs, n, b, &ws[..w.len()], true);
+    let (x0, v0) = (&x0[..b], &v0[..b]);
+    by_len!(t.len, positions_at(x0, v0, ch, &t, out))
+}
+
+/// The non-zero terms `w_k F_k` of a sum over stage rows, in stage order: which stages, and
+/// their weights. Counting them is all [`Terms::new`] does; the sweep compiled for that count
+/// picks the rows ([`Terms::fixed`]), so a call costs a few compares, not arrays of slices.
+pub(super) struct Terms<'a> {
+    fs: &'a [f64],
+    n: usize,
+    b: usize,
+    w: &'a [f64],
+    keep_first: bool,
+    len: usize,
+}
+
+impl<'a> Terms<'a> {
+    /// The terms of `sum_k w_k F_k[..b]` over the stages `k < w.len()` in `fs` (stage-major,
+    /// `n` per stage) with `w_k != 0`; with `keep_first`, stage 0's term whatever its weight.
+    pub(super) fn new(fs: &'a [f64], n: usize, b: usize, w: &'a [f64], keep_first: bool) -> Self {
+        let len = w
+            .iter()
+            .enumerate()
+            .filter(|&(k, &wk)| wk != 0.0 || (k == 0 && keep_first))
+            .count();
+        Terms {
+            fs,
+            n,
+            b,
+            w,
+            keep_first,
+            len,
+        }
+    }
+
+    /// The `K == self.len` terms' rows, each cut to the sweep's beads (so that its indices
+    /// need no checks), and weights.
+    #[inline(always)]
+    fn fixed<const K: usize>(&self) -> ([&'a [f64]; K], [f64; K]) {
+        debug_assert_eq!(K, self.len);
+        let (mut rows, mut ws) = ([&self.fs[..0]; K], [0.0; K]);
+        let mut m = 0;
+        for (k, &wk) in self.w.iter().enumerate() {
+            if (wk != 0.0 || (k == 0 && self.keep_first)) && m < K {
+                rows[m] = &self.fs[k * self.n..k * self.n + self.b];
+                ws[m] = wk;
+                m += 1;
+            }
+        }
+        (rows, ws)
+    }
+}
+
+/// `y + w_0 F_0[j] + w_1 F_1[j] + ...` over `K` terms, added in order.
+#[inline(always)]
+fn term_sum<const K: usize>(mut y: f64, (rows, w): (&[&[f64]; K], &[f64; K]), j: usize) -> f64 {
+    for k in 0..K {
+        y += w[k] * rows[k][j];
+    }
+    y
+}
+
+/// [`positions_k`] at the SIMD level. The level is dispatched per count of terms so that
+/// what the dispatch compiles for the level is one call, which is always inlined into it (a
+/// body with every count's sweep was not, and ran at the baseline level).
+fn positions_at<const K: usize>(x0: &[f64], v0: &[f64], ch: f64, t: &Terms, out: &mut [f64]) {
+    crate::dispatch!(crate::simd::level(), positions_k::<K>(x0, v0, ch, t, out))
+}
+
+/// `out = (x0 + ch v0) + w_0 F_0 + ...` over the `K` terms (the first one stage 0's).
+#[inline(always)]
+fn positions_k<const K: usize>(x0: &[f64], v0: &[f64], ch: f64, t: &Terms, out: &mut [f64]) {
+    let b = out.len();
+    let (rows, w) = t.fixed::<K>();
+    let (x0, v0) = (&x0[..b], &v0[..b]);
+    for j in 0..b {
+        out[j] = term_sum(x0[j] + ch * v0[j], (&rows, &w), j);
+    }
+}
+
+/// [`sum_k`] at the SIMD level (see [`positions_at`]).
+fn sum_at<const K: usize>(y0: &[f64], t: &Terms, out: &mut [f64]) {
+    crate::dispatch!(crate::simd::level(), sum_k::<K>(y0, t, out))
+}
+
+/// `out = y0 + w_0 F_0 + ...` over the `K` terms.
+#[inline(always)]
+fn sum_k<const K: usize>(y0: &[f64], t: &Terms, out: &mut [f64]) {
+    let b = out.len();
+    let (rows, w) = t.fixed::<K>();
+    let y0 = &y0[..b];
+    for j in 0..b {
+        out[j] = term_sum(y0[j], (&rows, &w), j);
+    }
+}
+
+/// [`sumsq_k`] at the SIMD level (see [`positions_at`]).
+fn sumsq_at<const K: usize>(
+    acc: &mut [f64; LANES],
+    ys: (&[f64], &[f64]),
+    t: &Terms,
+    tol: (f64, f64),
+) {
+    crate::dispatch!(crate::simd::level(), sumsq_k::<K>(acc, ys, t, tol))
+}
+
+/// `(e_j / (atol + rtol max(|y0_j|, |y1_j|)))^2`, the weighted square of an error component.
+#[inline(always)]
+fn scaled_square(e: f64, y0: f64, y1: f64, (atol, rtol): (f64, f64)) -> f64 {
+    let q = e / (atol + rtol * y0.abs().max(y1.abs()));
+    q * q
+}
+
+/// `acc[j % LANES] += (e_j / (atol + rtol max(|y0_j|, |y1_j|)))^2` for `j < y0.len()`, with
+/// `e_j = 0 + w_0 F_0[j] + ...` over the `K` terms: one term of the error norm, the estimate
+/// formed in registers.
+#[inline(always)]
+fn sumsq_k<const K: usize>(
+    acc: &mut [f64; LANES],
+    (y0, y1): (&[f64], &[f64]),
+    t: &Terms,
+    tol: (f64, f64),
+) {
+    let b = y0.len();
+    let (rows, w) = t.fixed::<K>();
+    let y1 = &y1[..b];
+    // The squares of a chunk first, one bead per iteration (which the loop vectoriser takes
+    // along the beads for any `K`), then added into their lanes; chunks start at multiples
+    // of `LANES`, so bead `j` lands in lane `j % LANES` as in one pass.
+    const CHUNK: usize = 256;
+    let mut sq = [0.0f64; CHUNK];
+    let mut c0 = 0;
+    while c0 < b {
+        let m = (b - c0).min(CHUNK);
+        let sq = &mut sq[..m];
+        for (i, q) in sq.iter_mut().enumerate() {
+            let j = c0 + i;
+            *q = scaled_square(term_sum(0.0, (&rows, &w), j), y0[j], y1[j], tol);
+        }
+        for (i, &q) in sq.iter().enumerate() {
+            acc[i % LANES] += q;
+        }
+        c0 += m;
+    }
+}
+
+/// `acc[j % LANES] += (sum_k w_k F_k[j] / (atol + rtol max(|y0_j|, |y1_j|)))^2` for
+/// `j < y0.len()`: one term of the error norm (module docs: the terms with `w_k != 0`, summed
+/// from 0 in stage order).
+pub(super) fn scaled_sumsq(
+    acc: &mut [f64; LANES],
+    (y0, y1): (&[f64], &[f64]),
+    t: &Terms,
+    tol: (f64, f64),
+) {
+    by_len!(t.len, sumsq_at(acc, (y0, y1), t, tol))
+}
+
+/// `v1 = v0 + sum_k w_k F_k` over the terms of `t`, for beads `0..v0.len()`: the end velocity.
+pub(super) fn end_velocity(v0: &[f64], t: &Terms, v1: &mut [f64]) {
+    let v1 = &mut v1[..v0.len()];
+    by_len!(t.len, sum_at(v0, t, v1))
 }
 
 /// `out = v0 + h sum_k w_k F_k` over the stages `k < w.len()` held in `fs` (stage-major, `n`
@@ -122,176 +319,12 @@ impl<'a> StageRows<'a> {
 /// Most stages of a pair (DOP853 has 12).
 pub(super) const MAX_STAGES: usize = 16;
 
-/// [`positions`] with the weights scaled by `h^2`, one pass over the beads in blocks of
-/// `LANES` held in registers (the same operations per bead, in the same order, as one pass
-/// per stage: `x0 + ch v0 + w_0 F_0`, then `+ w_k F_k` for every non-zero `w_k`).
-#[inline(always)]
-pub(super) fn positions_blocked(
-    x0: &[f64],
-    v0: &[f64],
-    fs: &[f64],
-    n: usize,
-    ws: &[f64],
-    ch: f64,
-    out: &mut [f64],
-) {
-    let b = out.len();
-    let full = b - b % LANES;
-    let mut c = 0;
-    while c < full {
-        let mut acc = [0.0f64; LANES];
-        let (xb, vb, fb) = (&x0[c..c + LANES], &v0[c..c + LANES], &fs[c..c + LANES]);
-        for l in 0..LANES {
-            acc[l] = xb[l] + ch * vb[l] + ws[0] * fb[l];
-        }
-        for (k, &wk) in ws.iter().enumerate().skip(1) {
-            if wk == 0.0 {
-                continue;
-            }
-            let fk = &fs[k * n + c..k * n + c + LANES];
-            for l in 0..LANES {
-                acc[l] += wk * fk[l];
-            }
-        }
-        out[c..c + LANES].copy_from_slice(&acc);
-        c += LANES;
-    }
-    for j in full..b {
-        let mut y = x0[j] + ch * v0[j] + ws[0] * fs[j];
-        for (k, &wk) in ws.iter().enumerate().skip(1) {
-            if wk != 0.0 {
-                y += wk * fs[k * n + j];
-            }
-        }
-        out[j] = y;
-    }
-}
-
-/// `acc[j % LANES] += (sum_k w_k F_k[j] / (atol + rtol max(|y0_j|, |y1_j|)))^2` for
-/// `j < y0.len()`: one term of the error norm, in one pass with the estimate in registers
-/// (the same operations per bead as accumulating the estimate stage by stage from 0).
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-pub(super) fn scaled_sumsq(
-    acc: &mut [f64; LANES],
-    y0: &[f64],
-    y1: &[f64],
-    fs: &[f64],
-    n: usize,
-    ws: &[f64],
-    atol: f64,
-    rtol: f64,
-) {
-    let b = y0.len();
-    let full = b - b % LANES;
-    let mut c = 0;
-    while c < full {
-        let mut e = [0.0f64; LANES];
-        for (k, &wk) in ws.iter().enumerate() {
-            if wk == 0.0 {
-                continue;
-            }
-            let fk = &fs[k * n + c..k * n + c + LANES];
-            for l in 0..LANES {
-                e[l] += wk * fk[l];
-            }
-        }
-        let (yb0, yb1) = (&y0[c..c + LANES], &y1[c..c + LANES]);
-        for l in 0..LANES {
-            let sc = atol + rtol * yb0[l].abs().max(yb1[l].abs());
-            let q = e[l] / sc;
-            acc[l] += q * q;
-        }
-        c += LANES;
-    }
-    for j in full..b {
-        let mut e = 0.0;
-        for (k, &wk) in ws.iter().enumerate() {
-            if wk != 0.0 {
-                e += wk * fs[k * n + j];
-            }
-        }
-        let sc = atol + rtol * y0[j].abs().max(y1[j].abs());
-        let q = e / sc;
-        acc[j % LANES] += q * q;
-    }
-}
-
-/// The end velocity and the velocity term of the error norm in one pass over the stages:
-/// `v1_j = v0_j + sum_k wb_k F_k[j]`, then `acc[j % LANES] += (sum_k we_k F_k[j] / (atol +
-/// rtol max(|v0_j|, |v1_j|)))^2`, for `j < v0.len()` (zero weights skipped). Per bead the same
-/// operations in the same order as forming `v1` stage by stage and then [`scaled_sumsq`]; it
-/// reads each stage once instead of twice.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-pub(super) fn velocity_sumsq(
-    acc: &mut [f64; LANES],
-    v0: &[f64],
-    v1: &mut [f64],
-    fs: &[f64],
-    n: usize,
-    (wb, we): (&[f64], &[f64]),
-    atol: f64,
-    rtol: f64,
-) {
-    let b = v0.len();
-    let v1 = &mut v1[..b];
-    let full = b - b % LANES;
-    let mut c = 0;
-    while c < full {
-        let mut y = [0.0f64; LANES];
-        let mut e = [0.0f64; LANES];
-        y.copy_from_slice(&v0[c..c + LANES]);
-        for (k, &wk) in wb.iter().enumerate() {
-            if wk == 0.0 {
-                continue;
-            }
-            let fk = &fs[k * n + c..k * n + c + LANES];
-            for l in 0..LANES {
-                y[l] += wk * fk[l];
-            }
-        }
-        for (k, &wk) in we.iter().enumerate() {
-            if wk == 0.0 {
-                continue;
-            }
-            let fk = &fs[k * n + c..k * n + c + LANES];
-            for l in 0..LANES {
-                e[l] += wk * fk[l];
-            }
-        }
-        let yb0 = &v0[c..c + LANES];
-        for l in 0..LANES {
-            let sc = atol + rtol * yb0[l].abs().max(y[l].abs());
-            let q = e[l] / sc;
-            acc[l] += q * q;
-        }
-        v1[c..c + LANES].copy_from_slice(&y);
-        c += LANES;
-    }
-    for j in full..b {
-        let mut y = v0[j];
-        for (k, &wk) in wb.iter().enumerate() {
-            if wk != 0.0 {
-                y += wk * fs[k * n + j];
-            }
-        }
-        let mut e = 0.0;
-        for (k, &wk) in we.iter().enumerate() {
-            if wk != 0.0 {
-                e += wk * fs[k * n + j];
-            }
-        }
-        let sc = atol + rtol * v0[j].abs().max(y.abs());
-        let q = e / sc;
-        acc[j % LANES] += q * q;
-        v1[j] = y;
-    }
-}
-
 /// [`dense_point`]'s sweep with the weights `(wx, wv, wa)` of each stage scaled by `h^2`,
-/// `h`, 1, in blocks of `LANES` held in registers.
+/// `h`, 1, in blocks of `LANES` held in registers. With `linear = Some((v1, atol_v, theta))`,
+/// a bead whose `|v0| + |v1| < atol_v` gets `a = (1 - theta) F_0 + theta F_last` instead (the
+/// module docs of the engine say why), chosen in registers.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 pub(super) fn dense_blocked(
     x0: &[f64],
     v0: &[f64],
@@ -299,9 +332,11 @@ pub(super) fn dense_blocked(
     n: usize,
     ws: &[[f64; 3]],
     ch: f64,
+    linear: Option<(&[f64], f64, f64)>,
     (nx, nv, na): (&mut [f64], &mut [f64], &mut [f64]),
 ) {
     let b = x0.len();
+    let last = (ws.len() - 1) * n;
     let full = b - b % LANES;
     let mut c = 0;
     while c < full {
@@ -321,6 +356,17 @@ pub(super) fn dense_blocked(
                 aa[l] += wa * fk[l];
             }
         }
+        if let Some((v1, atol_v, th)) = linear {
+            let (v1, fl) = (&v1[c..c + LANES], &fs[last + c..last + c + LANES]);
+            for l in 0..LANES {
+                let lin = (1.0 - th) * fb[l] + th * fl[l];
+                aa[l] = if vb[l].abs() + v1[l].abs() < atol_v {
+                    lin
+                } else {
+                    aa[l]
+                };
+            }
+        }
         nx[c..c + LANES].copy_from_slice(&ax);
         nv[c..c + LANES].copy_from_slice(&av);
         na[c..c + LANES].copy_from_slice(&aa);
@@ -338,6 +384,11 @@ pub(super) fn dense_blocked(
             x += wx * f;
             v += wv * f;
             a += wa * f;
+        }
+        if let Some((v1, atol_v, th)) = linear {
+            if v0[j].abs() + v1[j].abs() < atol_v {
+                a = (1.0 - th) * fs[j] + th * fs[last + j];
+            }
         }
         nx[j] = x;
         nv[j] = v;

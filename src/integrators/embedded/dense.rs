@@ -6,7 +6,8 @@ use super::{Embedded, NystromPair};
 
 /// The quintic Hermite of a step at `theta`, written as a combination of the stage
 /// accelerations (module docs): `x = x0 + theta h v0 + h^2 sum_k wx_k F_k`,
-/// `v = v0 + h sum_k wv_k F_k`, `a = sum_k wa_k F_k`, for beads `0..x0.len()`.
+/// `v = v0 + h sum_k wv_k F_k`, `a = sum_k wa_k F_k`, for beads `0..x0.len()`; with
+/// `linear = Some((v1, atol_v))`, `a` is interpolated linearly where `|v0| + |v1| < atol_v`.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn dense_point(
     pair: &NystromPair,
@@ -16,6 +17,7 @@ pub(super) fn dense_point(
     n: usize,
     th: f64,
     h: f64,
+    linear: Option<(&[f64], f64)>,
     (nx, nv, na): (&mut [f64], &mut [f64], &mut [f64]),
 ) {
     let s = pair.stages();
@@ -40,7 +42,16 @@ pub(super) fn dense_point(
     }
     crate::dispatch!(
         crate::simd::level(),
-        dense_blocked(x0, v0, fs, n, &ws[..s], ch, (nx, nv, na))
+        dense_blocked(
+            x0,
+            v0,
+            fs,
+            n,
+            &ws[..s],
+            ch,
+            linear.map(|(v1, av)| (v1, av, th)),
+            (nx, nv, na)
+        )
     );
 }
 

@@ -528,6 +528,13 @@ impl Integrator for Embedded {
         next.t = self.t0 + th * h;
         let f = self.zero_from.min(b);
         let (nx, nv, na) = (&mut next.x[..b], &mut next.v[..b], &mut next.a[..b]);
+        // Beads below the velocity's absolute tolerance at both ends are not resolved by the
+        // step (the controller's weights there are atol_v): there the quintic's second
+        // derivative is not even sign-faithful (the precursor ahead of the pulse grows by
+        // orders of magnitude within one step), while the observers read the sign of `a` as
+        // the mark of a velocity maximum. Linear interpolation of `a` keeps its sign (module
+        // docs); the sweep picks it bead by bead.
+        let linear = (!self.opts.substep_forces).then(|| (&self.end.v[..f], self.atol_v));
         dense_point(
             &self.pair,
             &self.x0[..f],
@@ -536,28 +543,12 @@ impl Integrator for Embedded {
             n,
             th,
             h,
+            linear,
             (&mut nx[..f], &mut nv[..f], &mut na[..f]),
         );
         nx[f..].fill(0.0);
         nv[f..].fill(0.0);
         na[f..].fill(0.0);
-        if !self.opts.substep_forces {
-            // Beads below the velocity's absolute tolerance at both ends are not resolved by
-            // the step (the controller's weights there are atol_v): there the quintic's second
-            // derivative is not even sign-faithful (the precursor ahead of the pulse grows
-            // by orders of magnitude within one step), while the observers read the sign of
-            // `a` as the mark of a velocity maximum. Linear interpolation of `a` keeps its
-            // sign (module docs).
-            let l = self.pair.stages() - 1;
-            let (a0, a1) = (&self.fs[..f], &self.fs[l * n..l * n + f]);
-            let (v0, v1) = (&self.v0[..f], &self.end.v[..f]);
-            let av = self.atol_v;
-            for j in 0..f {
-                if v0[j].abs() + v1[j].abs() < av {
-                    na[j] = (1.0 - th) * a0[j] + th * a1[j];
-                }
-            }
-        }
         if self.opts.substep_forces {
             let ma = (self.active + 1).min(n);
             chain.accelerations_xv_prefix(&next.x, &next.v, &mut next.a, ma);

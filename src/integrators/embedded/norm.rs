@@ -5,7 +5,7 @@
 // readable and vectorise as well as zips.
 #![allow(clippy::needless_range_loop)]
 
-use super::blocks::{scaled_sumsq, velocity_sumsq, LANES, MAX_STAGES};
+use super::blocks::{end_velocity, scaled_sumsq, Terms, LANES, MAX_STAGES};
 use super::Embedded;
 
 impl Embedded {
@@ -41,23 +41,14 @@ impl Embedded {
             let (x0, x1) = (&self.x0[..b], &self.end.x[..b]);
             let v0 = &self.v0[..b];
             let v1 = &mut self.end.v[..b];
-            crate::dispatch!(crate::simd::level(), {
-                scaled_sumsq(&mut acc, x0, x1, fs, n, &wx[..ex.len()], ax, rtol);
-                if first {
-                    velocity_sumsq(
-                        &mut acc,
-                        v0,
-                        v1,
-                        fs,
-                        n,
-                        (&wb[..nb], &wv[..ev.len()]),
-                        av,
-                        rtol,
-                    );
-                } else {
-                    scaled_sumsq(&mut acc, v0, v1, fs, n, &wv[..ev.len()], av, rtol);
-                }
-            });
+            let tx = Terms::new(fs, n, b, &wx[..ex.len()], false);
+            let tv = Terms::new(fs, n, b, &wv[..ev.len()], false);
+            scaled_sumsq(&mut acc, (x0, x1), &tx, (ax, rtol));
+            if first {
+                // The end velocity first (its weights need it), then its error term.
+                end_velocity(v0, &Terms::new(fs, n, b, &wb[..nb], false), v1);
+            }
+            scaled_sumsq(&mut acc, (v0, v1), &tv, (av, rtol));
             crate::chain::combine_lanes(&acc)
         };
         let e5 = est(&self.pair.ex, &self.pair.ev, true);
