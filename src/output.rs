@@ -77,19 +77,49 @@ impl<W: Write> Write for Counting<W> {
 }
 
 fn temporary_path(path: &Path) -> std::path::PathBuf {
-    temporary_path_of(path, std::process::id())
+    temporary_path_of(path, &host_name(), std::process::id())
 }
 
-/// The temporary name under which process `pid` stages `path` (`.NAME.tmpPID` next to it):
-/// what a writer killed before its rename leaves behind, for the one who takes over its work
-/// to remove ([`crate::sweep::claim::try_claim`]).
-pub fn temporary_path_of(path: &Path, pid: u32) -> std::path::PathBuf {
+/// The temporary name under which process `pid` on host `host` stages `path`
+/// (`.NAME.tmpPID-HOST` next to it): what a writer killed before its rename leaves behind,
+/// for the one who takes over its work to remove ([`crate::sweep::claim::try_claim`]). The
+/// host is part of it because sweep workers on several hosts share one directory and a pid
+/// is unique on one host only: a worker that takes over a task whose stale worker is still
+/// writing must not stage its result in the same file.
+pub fn temporary_path_of(path: &Path, host: &str, pid: u32) -> std::path::PathBuf {
     let dir = path
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
     let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
-    dir.join(format!(".{name}.tmp{pid}"))
+    // A host name is letters, digits, '-' and '.'; anything else would not make a file name.
+    let host: String = host
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '.' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    dir.join(format!(".{name}.tmp{pid}-{host}"))
+}
+
+/// This host's name as the sweep claims and temporary files record it: `GRANCHAIN_HOST_NAME`
+/// if set (for tests, which make a worker on this machine look like one on another host),
+/// else the kernel's host name.
+pub fn host_name() -> String {
+    if let Some(h) = std::env::var("GRANCHAIN_HOST_NAME")
+        .ok()
+        .map(|h| h.trim().to_string())
+        .filter(|h| !h.is_empty() && !h.contains(char::is_whitespace))
+    {
+        return h;
+    }
+    std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .map(|s| s.trim().to_string())
+        .unwrap_or_else(|_| "?".into())
 }
 
 /// Write and sync the content of `path` to a temporary file next to it; returns the
@@ -286,4 +316,24 @@ pub fn write_run(
         written.push(name.clone());
     }
     Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::temporary_path_of;
+    use std::path::Path;
+
+    /// Two workers with the same pid on two hosts stage one result under two names, and a
+    /// host name never leaves the directory.
+    #[test]
+    fn temporary_names_differ_by_host_and_stay_in_the_directory() {
+        let p = Path::new("sweep/tasks/00001.json");
+        let a = temporary_path_of(p, "node-a", 4242);
+        let b = temporary_path_of(p, "node-b.cluster", 4242);
+        assert_ne!(a, b);
+        assert_eq!(a, Path::new("sweep/tasks/.00001.json.tmp4242-node-a"));
+        let odd = temporary_path_of(p, "../x y", 1);
+        assert_eq!(odd.parent(), p.parent());
+        assert_eq!(odd.file_name().unwrap(), ".00001.json.tmp1-.._x_y");
+    }
 }

@@ -297,7 +297,7 @@ fn killed_run_leaves_no_partial_file() {
         if have.iter().any(|n| n == "summary.json") {
             assert_eq!(have, names, "seed {seed}: summary.json without the rest");
         }
-        // The files are staged under temporary names (`.NAME.tmpPID`) and renamed only when
+        // The files are staged under temporary names (`.NAME.tmpPID-HOST`) and renamed only when
         // all are written, so a kill inside the writing phase leaves temporaries and no final
         // file (or, between two renames, some final files): both count as inside.
         let staged = std::fs::read_dir(&out)

@@ -169,7 +169,7 @@ fn three_workers_with_kills_complete_each_task_once() {
 }
 
 /// A worker killed while staging a result leaves its claim and its temporary result file
-/// (`tasks/.NNNNN.json.tmpPID`) behind. The worker that takes the stale claim over removes
+/// (`tasks/.NNNNN.json.tmpPID-HOST`) behind. The worker that takes the stale claim over removes
 /// that file, runs the task once, and collects the same table as a run that saw no kill. The
 /// dead worker is stood in for by a pid that cannot exist on this host (pid_max is at most
 /// 2^22 on Linux), its half-written result by the first bytes of a real one.
@@ -212,10 +212,10 @@ fn taking_over_a_dead_workers_claim_removes_its_temporary_result() {
         format!("{} {dead} 1\n", host.trim()),
     )
     .unwrap();
-    let partial = tasks.join(format!(".00001.json.tmp{dead}"));
+    let partial = tasks.join(format!(".00001.json.tmp{dead}-{}", host.trim()));
     std::fs::write(&partial, &bytes[..bytes.len() / 2]).unwrap();
     // Another worker's temporary of another task is not the dead worker's to lose.
-    let other = tasks.join(".00002.json.tmp4194306");
+    let other = tasks.join(format!(".00002.json.tmp4194306-{}", host.trim()));
     std::fs::write(&other, b"{").unwrap();
 
     let out = run();

@@ -52,20 +52,11 @@ pub fn me() -> String {
     format!("{} {pid} {}", host(), start_time(pid).unwrap_or_default())
 }
 
-/// This host's name as claims record it: `GRANCHAIN_HOST_NAME` if set (for tests, which make
-/// a worker on this machine look like one on another host: its claims are then judged by
-/// their heartbeat, not by their pid), else the kernel's host name.
+/// This host's name as claims record it ([`crate::output::host_name`]: for tests,
+/// `GRANCHAIN_HOST_NAME` makes a worker on this machine look like one on another host; its
+/// claims are then judged by their heartbeat, not by their pid).
 fn host() -> String {
-    if let Some(h) = std::env::var("GRANCHAIN_HOST_NAME")
-        .ok()
-        .map(|h| h.trim().to_string())
-        .filter(|h| !h.is_empty() && !h.contains(char::is_whitespace))
-    {
-        return h;
-    }
-    std::fs::read_to_string("/proc/sys/kernel/hostname")
-        .map(|s| s.trim().to_string())
-        .unwrap_or_else(|_| "?".into())
+    crate::output::host_name()
 }
 
 /// A token no other claim holds: the time in nanoseconds, this process's pid and a counter of
@@ -212,10 +203,11 @@ pub fn try_claim(dir: &Path, task: usize) -> std::io::Result<Claimed> {
         }
         let _ = std::fs::remove_file(&private);
         // The dead worker may have been killed while staging the task's result: nobody else
-        // writes its temporary name (`.NNNNN.json.tmpPID`), so it would stay forever.
-        if let Some(pid) = seen.split_whitespace().nth(1).and_then(|p| p.parse().ok()) {
-            let tmp = crate::output::temporary_path_of(&super::dir::task_path(dir, task), pid);
-            let _ = std::fs::remove_file(tmp);
+        // writes its temporary name (`.NNNNN.json.tmpPID-HOST`), so it would stay forever.
+        let mut who = seen.split_whitespace();
+        if let (Some(h), Some(pid)) = (who.next(), who.next().and_then(|p| p.parse().ok())) {
+            let path = super::dir::task_path(dir, task);
+            let _ = std::fs::remove_file(crate::output::temporary_path_of(&path, h, pid));
         }
     }
     Ok(Claimed::Other("(claim contended)".into()))
