@@ -102,6 +102,20 @@ impl<'a> Terms<'a> {
         }
     }
 
+    /// The stages of the terms, in order.
+    fn stages(&self) -> impl Iterator<Item = usize> + '_ {
+        self.w
+            .iter()
+            .enumerate()
+            .filter(|&(k, &wk)| wk != 0.0 || (k == 0 && self.keep_first))
+            .map(|(k, _)| k)
+    }
+
+    /// Whether `other` sums over the same stages (then one sweep can form both).
+    pub(super) fn same_stages(&self, other: &Terms) -> bool {
+        self.len == other.len && self.stages().eq(other.stages())
+    }
+
     /// The `K == self.len` terms' rows, each cut to the sweep's beads (so that its indices
     /// need no checks), and weights.
     #[inline(always)]
@@ -225,10 +239,98 @@ pub(super) fn scaled_sumsq(
     by_len!(t.len, sumsq_at(acc, (y0, y1), t, tol))
 }
 
-/// `v1 = v0 + sum_k w_k F_k` over the terms of `t`, for beads `0..v0.len()`: the end velocity.
-pub(super) fn end_velocity(v0: &[f64], t: &Terms, v1: &mut [f64]) {
-    let v1 = &mut v1[..v0.len()];
-    by_len!(t.len, sum_at(v0, t, v1))
+/// [`end_sumsq_k`] for positions (`out = (y0 + ch c0) + ...`) at the SIMD level.
+#[allow(clippy::too_many_arguments)]
+fn end_sumsq_x_at<const K: usize>(
+    acc: &mut [f64; LANES],
+    (y0, c0, ch): (&[f64], &[f64], f64),
+    sums: (&Terms, &Terms),
+    tol: (f64, f64),
+    out: &mut [f64],
+) {
+    crate::dispatch!(
+        crate::simd::level(),
+        end_sumsq_k::<K, true>(acc, (y0, c0, ch), sums, tol, out)
+    )
+}
+
+/// [`end_sumsq_k`] for velocities (`out = y0 + ...`) at the SIMD level.
+fn end_sumsq_v_at<const K: usize>(
+    acc: &mut [f64; LANES],
+    (y0, c0, ch): (&[f64], &[f64], f64),
+    sums: (&Terms, &Terms),
+    tol: (f64, f64),
+    out: &mut [f64],
+) {
+    crate::dispatch!(
+        crate::simd::level(),
+        end_sumsq_k::<K, false>(acc, (y0, c0, ch), sums, tol, out)
+    )
+}
+
+/// A step end and its error term in one sweep, for two sums over the same `K` stages:
+/// `out_j = s_j + w_0 F_0[j] + ...` with `s_j = y0_j + ch c0_j` (`POS`) or `y0_j`, and
+/// `acc[j % LANES] += (e_j / (atol + rtol max(|y0_j|, |out_j|)))^2` with
+/// `e_j = 0 + u_0 F_0[j] + ...`: per bead the operations of [`positions`] (or of `v0 + ...`)
+/// and then of [`scaled_sumsq`], reading the stage rows once.
+#[inline(always)]
+fn end_sumsq_k<const K: usize, const POS: bool>(
+    acc: &mut [f64; LANES],
+    (y0, c0, ch): (&[f64], &[f64], f64),
+    (end, error): (&Terms, &Terms),
+    tol: (f64, f64),
+    out: &mut [f64],
+) {
+    let b = out.len();
+    let (rows, w) = end.fixed::<K>();
+    let (_, u) = error.fixed::<K>();
+    let (y0, c0) = (&y0[..b], &c0[..b]);
+    const CHUNK: usize = 256;
+    let mut sq = [0.0f64; CHUNK];
+    let mut c = 0;
+    while c < b {
+        let m = (b - c).min(CHUNK);
+        let (sq, o) = (&mut sq[..m], &mut out[c..c + m]);
+        for (i, (q, o)) in sq.iter_mut().zip(o.iter_mut()).enumerate() {
+            let j = c + i;
+            let start = if POS { y0[j] + ch * c0[j] } else { y0[j] };
+            let y = term_sum(start, (&rows, &w), j);
+            *o = y;
+            *q = scaled_square(term_sum(0.0, (&rows, &u), j), y0[j], y, tol);
+        }
+        for (i, &q) in sq.iter().enumerate() {
+            acc[i % LANES] += q;
+        }
+        c += m;
+    }
+}
+
+/// `out = (y0 + ch c0) + sum_k w_k F_k` (`positions`; else `out = y0 + sum_k w_k F_k`) and
+/// its error term `acc[j % LANES] += (sum_k u_k F_k[j] / (atol + rtol max(|y0_j|, |out_j|)))^2`
+/// in one sweep when the two sums share their stages ([`end_sumsq_k`]), else in two (the same
+/// bits either way).
+pub(super) fn end_and_sumsq(
+    acc: &mut [f64; LANES],
+    (y0, c0, ch, positions): (&[f64], &[f64], f64, bool),
+    (end, error): (&Terms, &Terms),
+    tol: (f64, f64),
+    out: &mut [f64],
+) {
+    let b = y0.len();
+    let out = &mut out[..b];
+    let starts = (y0, c0, ch);
+    match (end.same_stages(error), positions) {
+        (true, true) => by_len!(end.len, end_sumsq_x_at(acc, starts, (end, error), tol, out)),
+        (true, false) => by_len!(end.len, end_sumsq_v_at(acc, starts, (end, error), tol, out)),
+        (false, true) => {
+            by_len!(end.len, positions_at(y0, c0, ch, end, out));
+            scaled_sumsq(acc, (y0, out), error, tol);
+        }
+        (false, false) => {
+            by_len!(end.len, sum_at(y0, end, out));
+            scaled_sumsq(acc, (y0, out), error, tol);
+        }
+    }
 }
 
 /// `out = v0 + h sum_k w_k F_k` over the stages `k < w.len()` held in `fs` (stage-major, `n`

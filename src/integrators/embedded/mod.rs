@@ -321,21 +321,24 @@ impl Embedded {
             }
             counters.force_evaluations += 1;
         }
-        // x' (the last stage's position).
-        positions(
-            &self.x0,
-            &self.v0,
-            &self.fs,
-            n,
-            &self.pair.bx[..s - 1],
-            h,
-            h2,
-            &mut self.end.x[..b],
-        );
         if self.pair.error_uses_last() {
+            // x' (the last stage's position) first: the error needs a(x').
+            positions(
+                &self.x0,
+                &self.v0,
+                &self.fs,
+                n,
+                &self.pair.bx[..s - 1],
+                h,
+                h2,
+                &mut self.end.x[..b],
+            );
             self.eval_last(chain, h, counters);
+            self.error(h, true)
+        } else {
+            // x' is formed in the norm's sweep over the same stages.
+            self.error(h, false)
         }
-        self.error(h)
     }
 
     fn eval_last(&mut self, chain: &Chain, h: f64, counters: &mut Counters) {

@@ -5,19 +5,21 @@
 // readable and vectorise as well as zips.
 #![allow(clippy::needless_range_loop)]
 
-use super::blocks::{end_velocity, scaled_sumsq, Terms, LANES, MAX_STAGES};
+use super::blocks::{end_and_sumsq, scaled_sumsq, Terms, LANES, MAX_STAGES};
 use super::Embedded;
 
 impl Embedded {
-    /// Error norm of the attempt (stages 0..s-1 valid as the pair needs).
-    pub(super) fn error(&mut self, h: f64) -> f64 {
+    /// Error norm of the attempt (stages 0..s-1 valid as the pair needs). Forms `end.v`
+    /// (without the last stage unless the error uses it), and `end.x` too unless `x_formed`
+    /// (a pair whose error needs `a(x')` has formed it already).
+    pub(super) fn error(&mut self, h: f64, x_formed: bool) -> f64 {
         let n = self.n;
         let b = self.sweep_end;
         let s = self.pair.stages();
         let (rtol, ax, av) = (self.settings.rtol, self.atol_x, self.atol_v);
         let h2 = h * h;
-        // Velocity at the end (needed for the weights) into end.v, in the same pass as the
-        // first estimate's velocity term; the last stage only when the error uses it.
+        // The step end (needed for the weights) in the same sweeps as the first estimate's
+        // terms; the last stage only when the error uses it.
         let l = s - 1;
         let last_ok = self.pair.error_uses_last();
         let mut wb = [0.0f64; MAX_STAGES];
@@ -27,6 +29,10 @@ impl Embedded {
             }
         }
         let nb = self.pair.bv.len();
+        let mut wp = [0.0f64; MAX_STAGES];
+        for (d, &w) in wp.iter_mut().zip(&self.pair.bx[..l]) {
+            *d = h2 * w;
+        }
         // Sum of squares in LANES fixed lanes (bead j in lane j % LANES), combined in a fixed
         // order: the same bits for any loop length beyond the non-zero beads (zeros add
         // exactly nothing), so the active region does not change the norm.
@@ -38,17 +44,24 @@ impl Embedded {
                 wv[k] = h * ev[k];
             }
             let fs = &self.fs;
-            let (x0, x1) = (&self.x0[..b], &self.end.x[..b]);
-            let v0 = &self.v0[..b];
-            let v1 = &mut self.end.v[..b];
+            let (x0, v0) = (&self.x0[..b], &self.v0[..b]);
             let tx = Terms::new(fs, n, b, &wx[..ex.len()], false);
             let tv = Terms::new(fs, n, b, &wv[..ev.len()], false);
-            scaled_sumsq(&mut acc, (x0, x1), &tx, (ax, rtol));
-            if first {
-                // The end velocity first (its weights need it), then its error term.
-                end_velocity(v0, &Terms::new(fs, n, b, &wb[..nb], false), v1);
+            if first && !x_formed {
+                // x' (positions' operations: `(x0 + h v0) + h^2 bx_0 F_0 + ...`).
+                let tp = Terms::new(fs, n, b, &wp[..l], true);
+                let x1 = &mut self.end.x[..b];
+                end_and_sumsq(&mut acc, (x0, v0, h, true), (&tp, &tx), (ax, rtol), x1);
+            } else {
+                scaled_sumsq(&mut acc, (x0, &self.end.x[..b]), &tx, (ax, rtol));
             }
-            scaled_sumsq(&mut acc, (v0, v1), &tv, (av, rtol));
+            let v1 = &mut self.end.v[..b];
+            if first {
+                let tb = Terms::new(fs, n, b, &wb[..nb], false);
+                end_and_sumsq(&mut acc, (v0, v0, 0.0, false), (&tb, &tv), (av, rtol), v1);
+            } else {
+                scaled_sumsq(&mut acc, (v0, v1), &tv, (av, rtol));
+            }
             crate::chain::combine_lanes(&acc)
         };
         let e5 = est(&self.pair.ex, &self.pair.ev, true);
