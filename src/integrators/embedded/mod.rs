@@ -4,9 +4,9 @@
 //!
 //! By concern: [`NystromPair`] (`pair`, the coefficients), `controller` (step-size factor
 //! and the loop of attempts), `norm` (the error norm), `dense` (the quintic Hermite handed to
-//! the observers), `release` (landing on contact releases), `blocks` (the per-bead sweeps in
-//! register blocks); this file holds the engine's state, one attempt and the
-//! [`Integrator`] implementation.
+//! the observers), `release` (landing on contact releases), `blocks` (the per-bead sweeps,
+//! straight-line sums compiled per number of terms); this file holds the engine's state, one
+//! attempt and the [`Integrator`] implementation.
 //!
 //! # One engine for RK and RKN pairs
 //!
