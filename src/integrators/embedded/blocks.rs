@@ -1,7 +1,7 @@
 //! The per-bead sweeps of the engine, compiled for the widest SIMD level: stage positions,
 //! the error norm's sum of squares, the dense-output point and the sub-step estimate. Each
-//! performs the same operations per bead, in the same order, as the plain one-pass-per-stage
-//! loops (bitwise; tests/bitwise_simd.rs).
+//! performs the same operations per bead, in the same order, as one pass per stage would, at
+//! every SIMD level (tests/bitwise_adaptive_levels.rs compares the levels).
 //!
 //! # Straight-line sums
 //!
@@ -240,7 +240,6 @@ pub(super) fn scaled_sumsq(
 }
 
 /// [`end_sumsq_k`] for positions (`out = (y0 + ch c0) + ...`) at the SIMD level.
-#[allow(clippy::too_many_arguments)]
 fn end_sumsq_x_at<const K: usize>(
     acc: &mut [f64; LANES],
     (y0, c0, ch): (&[f64], &[f64], f64),
