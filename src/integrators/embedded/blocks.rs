@@ -20,8 +20,8 @@
 use super::NystromPair;
 use crate::kernels::stage::{self, Sum};
 
-/// Calls `f::<K>(args)` with `K` the number of terms, so that each count has its own
-/// straight-line sweep (module docs).
+/// Calls `f::<K>(args)` (or `f::<K, EXTRA>(args)`) with `K` the number of terms, so that each
+/// count has its own straight-line sweep (module docs).
 macro_rules! by_len {
     ($len:expr, $f:ident($($arg:expr),*)) => {
         match $len {
@@ -42,6 +42,28 @@ macro_rules! by_len {
             14 => $f::<14>($($arg),*),
             15 => $f::<15>($($arg),*),
             16 => $f::<16>($($arg),*),
+            _ => unreachable!("a sum has at most MAX_STAGES terms"),
+        }
+    };
+    ($len:expr, $f:ident::<K, $extra:tt>($($arg:expr),*)) => {
+        match $len {
+            0 => $f::<0, $extra>($($arg),*),
+            1 => $f::<1, $extra>($($arg),*),
+            2 => $f::<2, $extra>($($arg),*),
+            3 => $f::<3, $extra>($($arg),*),
+            4 => $f::<4, $extra>($($arg),*),
+            5 => $f::<5, $extra>($($arg),*),
+            6 => $f::<6, $extra>($($arg),*),
+            7 => $f::<7, $extra>($($arg),*),
+            8 => $f::<8, $extra>($($arg),*),
+            9 => $f::<9, $extra>($($arg),*),
+            10 => $f::<10, $extra>($($arg),*),
+            11 => $f::<11, $extra>($($arg),*),
+            12 => $f::<12, $extra>($($arg),*),
+            13 => $f::<13, $extra>($($arg),*),
+            14 => $f::<14, $extra>($($arg),*),
+            15 => $f::<15, $extra>($($arg),*),
+            16 => $f::<16, $extra>($($arg),*),
             _ => unreachable!("a sum has at most MAX_STAGES terms"),
         }
     };
@@ -239,31 +261,17 @@ pub(super) fn scaled_sumsq(
     by_len!(t.len, sumsq_at(acc, (y0, y1), t, tol))
 }
 
-/// [`end_sumsq_k`] for positions (`out = (y0 + ch c0) + ...`) at the SIMD level.
-fn end_sumsq_x_at<const K: usize>(
+/// [`end_sumsq_k`] at the SIMD level (see [`positions_at`]).
+fn end_sumsq_at<const K: usize, const POS: bool>(
     acc: &mut [f64; LANES],
-    (y0, c0, ch): (&[f64], &[f64], f64),
+    starts: (&[f64], &[f64], f64),
     sums: (&Terms, &Terms),
     tol: (f64, f64),
     out: &mut [f64],
 ) {
     crate::dispatch!(
         crate::simd::level(),
-        end_sumsq_k::<K, true>(acc, (y0, c0, ch), sums, tol, out)
-    )
-}
-
-/// [`end_sumsq_k`] for velocities (`out = y0 + ...`) at the SIMD level.
-fn end_sumsq_v_at<const K: usize>(
-    acc: &mut [f64; LANES],
-    (y0, c0, ch): (&[f64], &[f64], f64),
-    sums: (&Terms, &Terms),
-    tol: (f64, f64),
-    out: &mut [f64],
-) {
-    crate::dispatch!(
-        crate::simd::level(),
-        end_sumsq_k::<K, false>(acc, (y0, c0, ch), sums, tol, out)
+        end_sumsq_k::<K, POS>(acc, starts, sums, tol, out)
     )
 }
 
@@ -319,8 +327,14 @@ pub(super) fn end_and_sumsq(
     let out = &mut out[..b];
     let starts = (y0, c0, ch);
     match (end.same_stages(error), positions) {
-        (true, true) => by_len!(end.len, end_sumsq_x_at(acc, starts, (end, error), tol, out)),
-        (true, false) => by_len!(end.len, end_sumsq_v_at(acc, starts, (end, error), tol, out)),
+        (true, true) => by_len!(
+            end.len,
+            end_sumsq_at::<K, true>(acc, starts, (end, error), tol, out)
+        ),
+        (true, false) => by_len!(
+            end.len,
+            end_sumsq_at::<K, false>(acc, starts, (end, error), tol, out)
+        ),
         (false, true) => {
             by_len!(end.len, positions_at(y0, c0, ch, end, out));
             scaled_sumsq(acc, (y0, out), error, tol);
