@@ -90,7 +90,7 @@ pub(super) fn positions(
     }
     let t = Terms::new(fs, n, b, &ws[..w.len()], true);
     let (x0, v0) = (&x0[..b], &v0[..b]);
-    by_len!(t.len, positions_at(x0, v0, ch, &t, out))
+    by_len!(t.len, line_at::<K, true>((x0, v0, ch), &t, out))
 }
 
 /// The non-zero terms `w_k F_k` of a sum over stage rows, in stage order: which stages, and
@@ -165,41 +165,45 @@ fn term_sum<const K: usize>(mut y: f64, (rows, w): (&[&[f64]; K], &[f64; K]), j:
     y
 }
 
-/// [`positions_k`] at the SIMD level. The level is dispatched per count of terms so that
-/// what the dispatch compiles for the level is one call, which is always inlined into it (a
-/// body with every count's sweep was not, and ran at the baseline level).
-fn positions_at<const K: usize>(x0: &[f64], v0: &[f64], ch: f64, t: &Terms, out: &mut [f64]) {
-    crate::dispatch!(crate::simd::level(), positions_k::<K>(x0, v0, ch, t, out))
-}
-
-/// `out = (x0 + ch v0) + w_0 F_0 + ...` over the `K` terms (the first one stage 0's).
+/// Where a step-end sum starts at bead `j`: `y0_j + ch c0_j` for positions (`POS`), else
+/// `y0_j`.
 #[inline(always)]
-fn positions_k<const K: usize>(x0: &[f64], v0: &[f64], ch: f64, t: &Terms, out: &mut [f64]) {
-    let b = out.len();
-    let (rows, w) = t.fixed::<K>();
-    let (x0, v0) = (&x0[..b], &v0[..b]);
-    for j in 0..b {
-        out[j] = term_sum(x0[j] + ch * v0[j], (&rows, &w), j);
+fn start<const POS: bool>((y0, c0, ch): (&[f64], &[f64], f64), j: usize) -> f64 {
+    if POS {
+        y0[j] + ch * c0[j]
+    } else {
+        y0[j]
     }
 }
 
-/// [`sum_k`] at the SIMD level (see [`positions_at`]).
-fn sum_at<const K: usize>(y0: &[f64], t: &Terms, out: &mut [f64]) {
-    crate::dispatch!(crate::simd::level(), sum_k::<K>(y0, t, out))
+/// [`line_k`] at the SIMD level. The level is dispatched per count of terms so that what the
+/// dispatch compiles for the level is one call, which is always inlined into it (a body with
+/// every count's sweep was not, and ran at the baseline level).
+fn line_at<const K: usize, const POS: bool>(
+    starts: (&[f64], &[f64], f64),
+    t: &Terms,
+    out: &mut [f64],
+) {
+    crate::dispatch!(crate::simd::level(), line_k::<K, POS>(starts, t, out))
 }
 
-/// `out = y0 + w_0 F_0 + ...` over the `K` terms.
+/// `out = s + w_0 F_0 + ...` over the `K` terms, `s` the [`start`]: the positions
+/// `(x0 + ch v0) + ...` (`POS`, the first term stage 0's) or `v0 + ...`.
 #[inline(always)]
-fn sum_k<const K: usize>(y0: &[f64], t: &Terms, out: &mut [f64]) {
+fn line_k<const K: usize, const POS: bool>(
+    (y0, c0, ch): (&[f64], &[f64], f64),
+    t: &Terms,
+    out: &mut [f64],
+) {
     let b = out.len();
     let (rows, w) = t.fixed::<K>();
-    let y0 = &y0[..b];
+    let starts = (&y0[..b], &c0[..b], ch);
     for j in 0..b {
-        out[j] = term_sum(y0[j], (&rows, &w), j);
+        out[j] = term_sum(start::<POS>(starts, j), (&rows, &w), j);
     }
 }
 
-/// [`sumsq_k`] at the SIMD level (see [`positions_at`]).
+/// [`sumsq_k`] at the SIMD level (see [`line_at`]).
 fn sumsq_at<const K: usize>(
     acc: &mut [f64; LANES],
     ys: (&[f64], &[f64]),
@@ -214,6 +218,15 @@ fn sumsq_at<const K: usize>(
 fn scaled_square(e: f64, y0: f64, y1: f64, (atol, rtol): (f64, f64)) -> f64 {
     let q = e / (atol + rtol * y0.abs().max(y1.abs()));
     q * q
+}
+
+/// `acc[i % LANES] += sq[i]`: a chunk's squares into their lanes (chunks start at multiples
+/// of `LANES`, so bead `j` lands in lane `j % LANES` as in one pass).
+#[inline(always)]
+fn add_in_lanes(acc: &mut [f64; LANES], sq: &[f64]) {
+    for (i, &q) in sq.iter().enumerate() {
+        acc[i % LANES] += q;
+    }
 }
 
 /// `acc[j % LANES] += (e_j / (atol + rtol max(|y0_j|, |y1_j|)))^2` for `j < y0.len()`, with
@@ -242,9 +255,7 @@ fn sumsq_k<const K: usize>(
             let j = c0 + i;
             *q = scaled_square(term_sum(0.0, (&rows, &w), j), y0[j], y1[j], tol);
         }
-        for (i, &q) in sq.iter().enumerate() {
-            acc[i % LANES] += q;
-        }
+        add_in_lanes(acc, sq);
         c0 += m;
     }
 }
@@ -261,7 +272,7 @@ pub(super) fn scaled_sumsq(
     by_len!(t.len, sumsq_at(acc, (y0, y1), t, tol))
 }
 
-/// [`end_sumsq_k`] at the SIMD level (see [`positions_at`]).
+/// [`end_sumsq_k`] at the SIMD level (see [`line_at`]).
 fn end_sumsq_at<const K: usize, const POS: bool>(
     acc: &mut [f64; LANES],
     starts: (&[f64], &[f64], f64),
@@ -291,7 +302,8 @@ fn end_sumsq_k<const K: usize, const POS: bool>(
     let b = out.len();
     let (rows, w) = end.fixed::<K>();
     let (_, u) = error.fixed::<K>();
-    let (y0, c0) = (&y0[..b], &c0[..b]);
+    let starts = (&y0[..b], &c0[..b], ch);
+    let y0 = starts.0;
     const CHUNK: usize = 256;
     let mut sq = [0.0f64; CHUNK];
     let mut c = 0;
@@ -300,14 +312,11 @@ fn end_sumsq_k<const K: usize, const POS: bool>(
         let (sq, o) = (&mut sq[..m], &mut out[c..c + m]);
         for (i, (q, o)) in sq.iter_mut().zip(o.iter_mut()).enumerate() {
             let j = c + i;
-            let start = if POS { y0[j] + ch * c0[j] } else { y0[j] };
-            let y = term_sum(start, (&rows, &w), j);
+            let y = term_sum(start::<POS>(starts, j), (&rows, &w), j);
             *o = y;
             *q = scaled_square(term_sum(0.0, (&rows, &u), j), y0[j], y, tol);
         }
-        for (i, &q) in sq.iter().enumerate() {
-            acc[i % LANES] += q;
-        }
+        add_in_lanes(acc, sq);
         c += m;
     }
 }
@@ -335,12 +344,12 @@ pub(super) fn end_and_sumsq(
             end.len,
             end_sumsq_at::<K, false>(acc, starts, (end, error), tol, out)
         ),
-        (false, true) => {
-            by_len!(end.len, positions_at(y0, c0, ch, end, out));
-            scaled_sumsq(acc, (y0, out), error, tol);
-        }
-        (false, false) => {
-            by_len!(end.len, sum_at(y0, end, out));
+        (false, pos) => {
+            if pos {
+                by_len!(end.len, line_at::<K, true>(starts, end, out));
+            } else {
+                by_len!(end.len, line_at::<K, false>(starts, end, out));
+            }
             scaled_sumsq(acc, (y0, out), error, tol);
         }
     }
