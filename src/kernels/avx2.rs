@@ -182,14 +182,16 @@ pub(crate) unsafe fn velocity_verlet<const PRE: bool>(
     let mut carry = _mm256_set1_pd(f_prev);
     let vend = hi.min(n - 1);
     let mut i = lo;
-    // The half-kicked velocities and drifted positions of a chunk, computed once: the chunk's
-    // own, then (shifted by one bead) its left neighbours' right-hand partners.
-    // Software-pipelined by one chunk: the square roots of chunk i + 4 are issued before the
-    // kick and the stores of chunk i, so the out-of-order window holds fewer waiting uops per
-    // square root in flight (the long dependence chain from the loads through the square root
-    // to the stores would otherwise fill the FP scheduler, on AMD Zen 3 in particular).
-    // The drifted positions of bead j..j+4 given that bead j + 4 exists; its chunk is whole
-    // only if j + 8 <= n, else only its first lane is needed (and formed as the scalar tail does).
+    // The half-kicked velocities and drifted positions of a chunk, computed once: the chunk's own,
+    // then (shifted by one bead) its left neighbours' right-hand partners. Software-pipelined: the
+    // long dependence chain from the loads through the square root to the stores would otherwise
+    // fill the out-of-order window (its FP scheduler and registers) with waiting uops before the
+    // square-root unit is kept busy, on AMD Zen 3 in particular. Near the ends of the sweep a loop
+    // pipelined by one chunk runs (the square roots of chunk i + 4 are issued before the kick and
+    // the stores of chunk i).
+    //
+    // The drifted positions of bead j..j+4 given that bead j + 4 exists; its chunk is whole only
+    // if j + 8 <= n, else only its first lane is needed (and formed as the scalar tail does).
     let next_drift = |j: usize| {
         if j + 4 <= n {
             drift4(x, v, a, hh, hv, j)
@@ -204,6 +206,55 @@ pub(crate) unsafe fn velocity_verlet<const PRE: bool>(
         }
         hertz(_mm256_loadu_pd(k.add(j)), d)
     };
+    // The steady state, pipelined over four chunks: iteration i drifts chunk i + 16, forms the
+    // overlaps of chunk i + 12, the forces of chunk i + 4 and kicks and stores chunk i, each from
+    // values an earlier iteration made. No chain within an iteration runs from a load to a store;
+    // the longest, the square root's, starts from a ready overlap, so the window holds few waiting
+    // uops per chunk in flight. (Pipelined by one chunk, the sweep with its square root replaced by
+    // a multiply took longer than the square roots alone take: the window, not an execution unit,
+    // was the limit.) The pipeline leaves off up to five chunks before the end, where the one-chunk
+    // loop takes over and forms its first chunks again.
+    if i + 16 <= vend && i + 20 <= n {
+        let overlap = |j: usize, xl: __m256d, xl_n: __m256d| {
+            let mut d = _mm256_sub_pd(xl, shift_out(xl, xl_n));
+            if PRE {
+                d = _mm256_add_pd(d, _mm256_loadu_pd(d0.add(j)));
+            }
+            _mm256_max_pd(d, _mm256_setzero_pd())
+        };
+        // `hertz` after its `max`, which `overlap` made.
+        let force = |j: usize, d: __m256d| {
+            _mm256_mul_pd(
+                _mm256_loadu_pd(k.add(j)),
+                _mm256_mul_pd(d, _mm256_sqrt_pd(d)),
+            )
+        };
+        let (mut vh0, mut x0) = drift4(x, v, a, hh, hv, i);
+        let (mut vh1, mut x1) = drift4(x, v, a, hh, hv, i + 4);
+        let (mut vh2, mut x2) = drift4(x, v, a, hh, hv, i + 8);
+        let (mut vh3, mut x3) = drift4(x, v, a, hh, hv, i + 12);
+        let mut f0 = force(i, overlap(i, x0, x1));
+        let mut d1 = overlap(i + 4, x1, x2);
+        let mut d2 = overlap(i + 8, x2, x3);
+        while i + 16 <= vend && i + 20 <= n {
+            let (vh4, x4) = drift4(x, v, a, hh, hv, i + 16);
+            let d3 = overlap(i + 12, x3, x4);
+            let f1 = force(i + 4, d1);
+            let acc = _mm256_mul_pd(
+                _mm256_sub_pd(shift_in(carry, f0), f0),
+                _mm256_loadu_pd(inv_m.add(i)),
+            );
+            _mm256_storeu_pd(xn.add(i), x0);
+            _mm256_storeu_pd(an.add(i), acc);
+            _mm256_storeu_pd(vn.add(i), _mm256_add_pd(vh0, _mm256_mul_pd(hh, acc)));
+            carry = f0;
+            i += 4;
+            (vh0, x0, f0) = (vh1, x1, f1);
+            (vh1, x1, d1) = (vh2, x2, d2);
+            (vh2, x2, d2) = (vh3, x3, d3);
+            (vh3, x3) = (vh4, x4);
+        }
+    }
     if i + 4 <= vend {
         let (mut vh, mut xl) = drift4(x, v, a, hh, hv, i);
         let (mut vh_n, mut xl_n) = next_drift(i + 4);
@@ -299,6 +350,51 @@ pub(crate) unsafe fn kick_drift_stage<const PRE: bool>(
     let mut carry = _mm256_set1_pd(f_prev);
     let vend = hi.min(n - 1);
     let mut i = 0;
+    // Pipelined as the velocity-Verlet sweep is: iteration i forms the overlaps of chunk i + 8, the
+    // forces of chunk i + 4 and kicks and drifts chunk i. The overlaps read positions before this
+    // stage drifts them (chunk i + 8 is drifted two iterations later), so the in-place update reads
+    // what the loop below reads.
+    if i + 12 <= vend {
+        let overlap = |j: usize| {
+            let mut d = _mm256_sub_pd(_mm256_loadu_pd(x.add(j)), _mm256_loadu_pd(x.add(j + 1)));
+            if PRE {
+                d = _mm256_add_pd(d, _mm256_loadu_pd(d0.add(j)));
+            }
+            _mm256_max_pd(d, _mm256_setzero_pd())
+        };
+        // `hertz` after its `max`, which `overlap` made.
+        let force = |j: usize, d: __m256d| {
+            _mm256_mul_pd(
+                _mm256_loadu_pd(k.add(j)),
+                _mm256_mul_pd(d, _mm256_sqrt_pd(d)),
+            )
+        };
+        let mut f0 = force(i, overlap(i));
+        let mut d1 = overlap(i + 4);
+        while i + 12 <= vend {
+            let d2 = overlap(i + 8);
+            let f1 = force(i + 4, d1);
+            let acc = _mm256_mul_pd(
+                _mm256_sub_pd(shift_in(carry, f0), f0),
+                _mm256_loadu_pd(inv_m.add(i)),
+            );
+            _mm256_storeu_pd(a.add(i), acc);
+            if kick || drift {
+                let mut vi = _mm256_loadu_pd(v.add(i));
+                if kick {
+                    vi = _mm256_add_pd(vi, _mm256_mul_pd(cv, acc));
+                    _mm256_storeu_pd(v.add(i), vi);
+                }
+                if drift {
+                    let xl = _mm256_loadu_pd(x.add(i));
+                    _mm256_storeu_pd(x.add(i), _mm256_add_pd(xl, _mm256_mul_pd(dv, vi)));
+                }
+            }
+            carry = f0;
+            i += 4;
+            (f0, d1) = (f1, d2);
+        }
+    }
     while i + 4 <= vend {
         let xl = _mm256_loadu_pd(x.add(i));
         let mut dl = _mm256_sub_pd(xl, _mm256_loadu_pd(x.add(i + 1)));

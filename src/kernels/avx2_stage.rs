@@ -142,13 +142,46 @@ pub(super) unsafe fn stage<
     };
     let vend = m.min(n - 1);
     let mut i = 0;
+    // The steady state, pipelined over four chunks as the velocity-Verlet sweep: iteration i
+    // sums the positions of chunk i + 16, forms the overlaps of chunk i + 12, the forces of
+    // chunk i + 4 and the accelerations of chunk i, each from values an earlier iteration
+    // made. It leaves off up to five chunks before the end; the loop below forms its first
+    // chunks again and goes on.
+    if i + 16 <= vend && i + 20 <= m {
+        let mut carry = _mm256_set1_pd(f_prev);
+        let mut x0 = sweep.lx.at4::<NESTED, NT, MASK>(i);
+        let mut x1 = sweep.lx.at4::<NESTED, NT, MASK>(i + 4);
+        let mut x2 = sweep.lx.at4::<NESTED, NT, MASK>(i + 8);
+        let mut x3 = sweep.lx.at4::<NESTED, NT, MASK>(i + 12);
+        let mut f0 = sweep.force_of(i, sweep.overlap4(i, x0, x1));
+        let mut d1 = sweep.overlap4(i + 4, x1, x2);
+        let mut d2 = sweep.overlap4(i + 8, x2, x3);
+        while i + 16 <= vend && i + 20 <= m {
+            let x4 = sweep.lx.at4::<NESTED, NT, MASK>(i + 16);
+            let d3 = sweep.overlap4(i + 12, x3, x4);
+            let f1 = sweep.force_of(i + 4, d1);
+            let acc = _mm256_mul_pd(
+                _mm256_sub_pd(shift_in(carry, f0), f0),
+                _mm256_loadu_pd(inv_m.add(i)),
+            );
+            sweep.store(i, x0);
+            _mm256_storeu_pd(ap.add(i), acc);
+            carry = f0;
+            i += 4;
+            (x0, f0) = (x1, f1);
+            (x1, d1) = (x2, d2);
+            (x2, d2) = (x3, d3);
+            x3 = x4;
+        }
+        f_prev = last(carry);
+    }
     if i + 4 <= vend {
         // Software-pipelined by one chunk, as the velocity-Verlet sweep: the next chunk's
         // positions and square roots are issued before this chunk's differences and stores.
         let mut carry = _mm256_set1_pd(f_prev);
-        let mut xl = sweep.lx.at4::<NESTED, NT, MASK>(0);
-        let mut xn = sweep.ahead(4);
-        let mut f = sweep.force4(0, xl, xn);
+        let mut xl = sweep.lx.at4::<NESTED, NT, MASK>(i);
+        let mut xn = sweep.ahead(i + 4);
+        let mut f = sweep.force4(i, xl, xn);
         loop {
             let more = i + 8 <= vend;
             let (mut xnn, mut f_n) = (xn, f);
@@ -259,6 +292,26 @@ impl<const PRE: bool, const NESTED: bool, const NT: usize, const MASK: u32, cons
             d = _mm256_add_pd(d, _mm256_loadu_pd(self.d0.add(j)));
         }
         hertz(_mm256_loadu_pd(self.k.add(j)), d)
+    }
+
+    /// [`Self::force4`] in two parts, for the pipelined sweep: the overlaps, up to `hertz`'s
+    /// `max`, ...
+    #[inline(always)]
+    unsafe fn overlap4(&self, j: usize, xl: __m256d, xr: __m256d) -> __m256d {
+        let mut d = _mm256_sub_pd(xl, shift_out(xl, xr));
+        if PRE {
+            d = _mm256_add_pd(d, _mm256_loadu_pd(self.d0.add(j)));
+        }
+        _mm256_max_pd(d, _mm256_setzero_pd())
+    }
+
+    /// ... and the rest of `hertz` on them.
+    #[inline(always)]
+    unsafe fn force_of(&self, j: usize, d: __m256d) -> __m256d {
+        _mm256_mul_pd(
+            _mm256_loadu_pd(self.k.add(j)),
+            _mm256_mul_pd(d, _mm256_sqrt_pd(d)),
+        )
     }
 
     /// What a chunk writes besides its accelerations.
