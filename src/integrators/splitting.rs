@@ -213,27 +213,30 @@ impl FixedScheme for SplittingScheme {
         let hi0 = if full { n } else { region.active };
         region.prepare(next, hi0);
 
-        // K(b_0) D(a_0) from `cur`, fused into one pass.
+        // K(b_0) D(a_0) from `cur`, fused into one pass, and with the first stage where the
+        // level has a kernel for both (the stage's bound is the region's before any write).
         let (c, d) = (kicks[0] * h, drifts[0] * h);
-        let it = next.x[..hi0]
-            .iter_mut()
-            .zip(next.v[..hi0].iter_mut())
-            .zip(cur.x[..hi0].iter().zip(&cur.v[..hi0]).zip(&cur.a[..hi0]));
-        if kicks[0] == 0.0 {
-            for ((xn, vn), ((&x, &v), _)) in it {
-                *vn = v;
-                *xn = x + d * v;
-            }
+        let hi1 = if full { n } else { region.stage_end(n) };
+        let closing = (kicks[1] * h, if s > 1 { drifts[1] * h } else { 0.0 });
+        let opened = crate::kernels::kick_drift::opening_stage(
+            self.level,
+            chain,
+            cur,
+            next,
+            kicks[0] != 0.0,
+            (c, d),
+            closing,
+            hi1,
+        );
+        if opened {
+            region.grow(&next.x, &next.v, &next.a, hi1);
+            region.wrote(next, hi1);
         } else {
-            for ((xn, vn), ((&x, &v), &a)) in it {
-                let v = v + c * a;
-                *vn = v;
-                *xn = x + d * v;
-            }
+            opening_pass(cur, next, hi0, kicks[0] == 0.0, c, d);
         }
         // a(x) then K(b_i) D(a_i), i = 1 .. s-1, and the final a(x_end) K(b_s), each one fused
         // sweep in place over the active region (which may grow by one bead per stage).
-        for i in 1..=s {
+        for i in (if opened { 2 } else { 1 })..=s {
             let hi = if full { n } else { region.stage_end(n) };
             let c = kicks[i] * h;
             let d = if i < s { drifts[i] * h } else { 0.0 };
@@ -242,6 +245,26 @@ impl FixedScheme for SplittingScheme {
             region.wrote(next, hi);
         }
         s as u64
+    }
+}
+
+/// `K(c) D(d)` from `cur` into `next` over beads `..hi` (no kick when `no_kick`).
+fn opening_pass(cur: &State, next: &mut State, hi: usize, no_kick: bool, c: f64, d: f64) {
+    let it = next.x[..hi]
+        .iter_mut()
+        .zip(next.v[..hi].iter_mut())
+        .zip(cur.x[..hi].iter().zip(&cur.v[..hi]).zip(&cur.a[..hi]));
+    if no_kick {
+        for ((xn, vn), ((&x, &v), _)) in it {
+            *vn = v;
+            *xn = x + d * v;
+        }
+    } else {
+        for ((xn, vn), ((&x, &v), &a)) in it {
+            let v = v + c * a;
+            *vn = v;
+            *xn = x + d * v;
+        }
     }
 }
 

@@ -39,25 +39,25 @@ pub(super) unsafe fn shift_out(x: __m256d, y: __m256d) -> __m256d {
     _mm256_shuffle_pd::<0b0101>(x, t) // [x_1, t_0, x_3, t_2]
 }
 
-/// The half-kicked velocities `v + (h/2) a` and drifted positions `x + h (v + (h/2) a)` of
-/// beads `j..j+4`, computed once per chunk: the chunk's own, then (shifted by one bead) the
-/// right-hand partners of the previous chunk.
+/// The kicked velocities `v + c0 a` (`v` itself unless `K0`) and drifted positions
+/// `x + d0 (v + c0 a)` of beads `j..j+4`, computed once per chunk: the chunk's own, then
+/// (shifted by one bead) the right-hand partners of the previous chunk.
 #[inline(always)]
-unsafe fn drift4(
+unsafe fn drift4<const K0: bool>(
     x: *const f64,
     v: *const f64,
     a: *const f64,
-    hh: __m256d,
-    hv: __m256d,
+    c0: __m256d,
+    d0: __m256d,
     j: usize,
 ) -> (__m256d, __m256d) {
-    let vh = _mm256_add_pd(
-        _mm256_loadu_pd(v.add(j)),
-        _mm256_mul_pd(hh, _mm256_loadu_pd(a.add(j))),
-    );
+    let mut vh = _mm256_loadu_pd(v.add(j));
+    if K0 {
+        vh = _mm256_add_pd(vh, _mm256_mul_pd(c0, _mm256_loadu_pd(a.add(j))));
+    }
     (
         vh,
-        _mm256_add_pd(_mm256_loadu_pd(x.add(j)), _mm256_mul_pd(hv, vh)),
+        _mm256_add_pd(_mm256_loadu_pd(x.add(j)), _mm256_mul_pd(d0, vh)),
     )
 }
 
@@ -149,7 +149,7 @@ pub(crate) unsafe fn accelerations<const PRE: bool>(
     }
 }
 
-/// One velocity-Verlet step over beads `0..hi` (bit for bit [`super::velocity_verlet::step`]).
+/// One velocity-Verlet step over beads `lo..hi` (bit for bit [`super::velocity_verlet::step`]).
 ///
 /// # Safety
 /// The CPU must support AVX2.
@@ -162,10 +162,64 @@ pub(crate) unsafe fn velocity_verlet<const PRE: bool>(
     lo: usize,
     hi: usize,
 ) {
-    let n = chain.len();
-    let (mut f_prev, f_right) = super::vv_ends::<PRE>(chain, h, cur, next, lo, hi);
     let half_h = 0.5 * h;
-    let drift = |i: usize| cur.x[i] + h * (cur.v[i] + half_h * cur.a[i]);
+    let kd = KickDrift {
+        c0: half_h,
+        d0: h,
+        c1: half_h,
+        d1: 0.0,
+    };
+    kick_drift_kick_drift::<PRE, true, true, false>(chain, kd, cur, next, lo, hi)
+}
+
+/// The coefficients of [`kick_drift_kick_drift`]: `K(c0) D(d0)`, forces, `K(c1) D(d1)`.
+#[derive(Clone, Copy)]
+pub(crate) struct KickDrift {
+    pub c0: f64,
+    pub d0: f64,
+    pub c1: f64,
+    pub d1: f64,
+}
+
+/// From `cur` into `next` over beads `lo..hi`: `v1 = v + c0 a` (`v` unless `K0`),
+/// `x1 = x + d0 v1`, `a' = accelerations(x1)`, `v' = v1 + c1 a'` (`v1` unless `K1`),
+/// `x' = x1 + d1 v'` (`x1` unless `D1`). Velocity Verlet is `K(h/2) D(h) F K(h/2)`; the
+/// opening `K D` of a splitting step with its first stage is another instance, bit for bit
+/// the opening pass followed by [`super::kick_drift::stage`]. Beads outside `lo..hi` of `cur`
+/// must be exactly zero when `lo > 0` or `hi < N` (they are not written).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[target_feature(enable = "avx2")]
+pub(crate) unsafe fn kick_drift_kick_drift<
+    const PRE: bool,
+    const K0: bool,
+    const K1: bool,
+    const D1: bool,
+>(
+    chain: &Chain,
+    kd: KickDrift,
+    cur: &State,
+    next: &mut State,
+    lo: usize,
+    hi: usize,
+) {
+    let n = chain.len();
+    let KickDrift {
+        c0,
+        d0: dr0,
+        c1,
+        d1,
+    } = kd;
+    let kick0 = |i: usize| {
+        if K0 {
+            cur.v[i] + c0 * cur.a[i]
+        } else {
+            cur.v[i]
+        }
+    };
+    let drift = |i: usize| cur.x[i] + dr0 * kick0(i);
+    let (mut f_prev, f_right) = super::ends_drifted::<PRE>(chain, cur, next, lo, hi, drift);
     let (x, v, a) = (cur.x.as_ptr(), cur.v.as_ptr(), cur.a.as_ptr());
     let (xn, vn, an) = (
         next.x.as_mut_ptr(),
@@ -177,8 +231,23 @@ pub(crate) unsafe fn velocity_verlet<const PRE: bool>(
         chain.rest_overlap.as_ptr(),
         chain.inv_mass.as_ptr(),
     );
-    let hv = _mm256_set1_pd(h);
-    let hh = _mm256_set1_pd(half_h);
+    let (c0v, d0v) = (_mm256_set1_pd(c0), _mm256_set1_pd(dr0));
+    let (c1v, d1v) = (_mm256_set1_pd(c1), _mm256_set1_pd(d1));
+    // The closing kick and drift of chunk j from its opening kick `vh`, drift `xl` and
+    // accelerations, stored.
+    let close = |j: usize, vh: __m256d, xl: __m256d, acc: __m256d| {
+        let mut vv = vh;
+        if K1 {
+            vv = _mm256_add_pd(vh, _mm256_mul_pd(c1v, acc));
+        }
+        let mut xx = xl;
+        if D1 {
+            xx = _mm256_add_pd(xl, _mm256_mul_pd(d1v, vv));
+        }
+        _mm256_storeu_pd(xn.add(j), xx);
+        _mm256_storeu_pd(an.add(j), acc);
+        _mm256_storeu_pd(vn.add(j), vv);
+    };
     let mut carry = _mm256_set1_pd(f_prev);
     let vend = hi.min(n - 1);
     let mut i = lo;
@@ -194,7 +263,7 @@ pub(crate) unsafe fn velocity_verlet<const PRE: bool>(
     // if j + 8 <= n, else only its first lane is needed (and formed as the scalar tail does).
     let next_drift = |j: usize| {
         if j + 4 <= n {
-            drift4(x, v, a, hh, hv, j)
+            drift4::<K0>(x, v, a, c0v, d0v, j)
         } else {
             (_mm256_setzero_pd(), _mm256_set1_pd(drift(j)))
         }
@@ -229,24 +298,22 @@ pub(crate) unsafe fn velocity_verlet<const PRE: bool>(
                 _mm256_mul_pd(d, _mm256_sqrt_pd(d)),
             )
         };
-        let (mut vh0, mut x0) = drift4(x, v, a, hh, hv, i);
-        let (mut vh1, mut x1) = drift4(x, v, a, hh, hv, i + 4);
-        let (mut vh2, mut x2) = drift4(x, v, a, hh, hv, i + 8);
-        let (mut vh3, mut x3) = drift4(x, v, a, hh, hv, i + 12);
+        let (mut vh0, mut x0) = drift4::<K0>(x, v, a, c0v, d0v, i);
+        let (mut vh1, mut x1) = drift4::<K0>(x, v, a, c0v, d0v, i + 4);
+        let (mut vh2, mut x2) = drift4::<K0>(x, v, a, c0v, d0v, i + 8);
+        let (mut vh3, mut x3) = drift4::<K0>(x, v, a, c0v, d0v, i + 12);
         let mut f0 = force(i, overlap(i, x0, x1));
         let mut d1 = overlap(i + 4, x1, x2);
         let mut d2 = overlap(i + 8, x2, x3);
         while i + 16 <= vend && i + 20 <= n {
-            let (vh4, x4) = drift4(x, v, a, hh, hv, i + 16);
+            let (vh4, x4) = drift4::<K0>(x, v, a, c0v, d0v, i + 16);
             let d3 = overlap(i + 12, x3, x4);
             let f1 = force(i + 4, d1);
             let acc = _mm256_mul_pd(
                 _mm256_sub_pd(shift_in(carry, f0), f0),
                 _mm256_loadu_pd(inv_m.add(i)),
             );
-            _mm256_storeu_pd(xn.add(i), x0);
-            _mm256_storeu_pd(an.add(i), acc);
-            _mm256_storeu_pd(vn.add(i), _mm256_add_pd(vh0, _mm256_mul_pd(hh, acc)));
+            close(i, vh0, x0, acc);
             carry = f0;
             i += 4;
             (vh0, x0, f0) = (vh1, x1, f1);
@@ -256,7 +323,7 @@ pub(crate) unsafe fn velocity_verlet<const PRE: bool>(
         }
     }
     if i + 4 <= vend {
-        let (mut vh, mut xl) = drift4(x, v, a, hh, hv, i);
+        let (mut vh, mut xl) = drift4::<K0>(x, v, a, c0v, d0v, i);
         let (mut vh_n, mut xl_n) = next_drift(i + 4);
         let mut f = force4(i, xl, xl_n);
         loop {
@@ -270,9 +337,7 @@ pub(crate) unsafe fn velocity_verlet<const PRE: bool>(
                 _mm256_sub_pd(shift_in(carry, f), f),
                 _mm256_loadu_pd(inv_m.add(i)),
             );
-            _mm256_storeu_pd(xn.add(i), xl);
-            _mm256_storeu_pd(an.add(i), acc);
-            _mm256_storeu_pd(vn.add(i), _mm256_add_pd(vh, _mm256_mul_pd(hh, acc)));
+            close(i, vh, xl, acc);
             carry = f;
             i += 4;
             if !more {
@@ -286,7 +351,7 @@ pub(crate) unsafe fn velocity_verlet<const PRE: bool>(
     }
     if hi == n && i + 4 == n {
         // The last four beads: three contacts and the right boundary force.
-        let (vh, xl) = drift4(x, v, a, hh, hv, i);
+        let (vh, xl) = drift4::<K0>(x, v, a, c0v, d0v, i);
         let mut d = _mm256_sub_pd(xl, shift_out(xl, _mm256_setzero_pd()));
         if PRE {
             d = _mm256_add_pd(d, load3(d0, i));
@@ -296,9 +361,7 @@ pub(crate) unsafe fn velocity_verlet<const PRE: bool>(
             _mm256_sub_pd(shift_in(_mm256_set1_pd(f_prev), f), f),
             _mm256_loadu_pd(inv_m.add(i)),
         );
-        _mm256_storeu_pd(xn.add(i), xl);
-        _mm256_storeu_pd(an.add(i), acc);
-        _mm256_storeu_pd(vn.add(i), _mm256_add_pd(vh, _mm256_mul_pd(hh, acc)));
+        close(i, vh, xl, acc);
         return;
     }
     while i < hi {
@@ -314,9 +377,13 @@ pub(crate) unsafe fn velocity_verlet<const PRE: bool>(
             f_right
         };
         let acc = (f_prev - f) * chain.inv_mass[i];
-        next.x[i] = xi;
+        let mut vi = kick0(i);
+        if K1 {
+            vi += c1 * acc;
+        }
+        next.x[i] = if D1 { xi + d1 * vi } else { xi };
         next.a[i] = acc;
-        next.v[i] = (cur.v[i] + half_h * cur.a[i]) + half_h * acc;
+        next.v[i] = vi;
         f_prev = f;
         i += 1;
     }

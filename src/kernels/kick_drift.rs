@@ -68,6 +68,83 @@ impl Kernel for Stage<'_> {
     }
 }
 
+/// The opening `K(c0) D(d0)` of a splitting step from `cur` into `next` fused with its first
+/// stage (forces, `K(c1)`, `D(d1)`, each skipped as [`stage`] skips them; the opening kick
+/// only when `kick0`), over beads `0..hi`, where the level has a hand-written kernel for the
+/// chain's law: bit for bit the opening pass over the beads `cur` has in motion followed by
+/// [`stage`] over `0..hi`. Beads of `cur` from the opening pass's end on must be exactly zero.
+/// Returns false, having written nothing, where there is no such kernel (the caller then
+/// makes the two passes).
+#[allow(clippy::too_many_arguments)]
+pub fn opening_stage(
+    level: Level,
+    chain: &Chain,
+    cur: &State,
+    next: &mut State,
+    kick0: bool,
+    (c0, d0): (f64, f64),
+    (c1, d1): (f64, f64),
+    hi: usize,
+) -> bool {
+    let kernel = Opening {
+        chain,
+        cur,
+        next,
+        kick0,
+        c: [c0, d0, c1, d1],
+        hi,
+    };
+    chain.law.run(level, chain.precompression != 0.0, kernel)
+}
+
+/// [`opening_stage`] as a [`Kernel`].
+struct Opening<'a> {
+    chain: &'a Chain,
+    cur: &'a State,
+    next: &'a mut State,
+    kick0: bool,
+    c: [f64; 4],
+    hi: usize,
+}
+
+impl Kernel for Opening<'_> {
+    type Output = bool;
+
+    #[inline(always)]
+    fn run<L: Law, const PRE: bool>(self, _law: L) -> bool {
+        false
+    }
+
+    fn has_hertz_at(&self, level: Level) -> bool {
+        level == Level::Avx2
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    unsafe fn hertz_at<const PRE: bool>(self, _level: Level) -> bool {
+        use super::avx2::{kick_drift_kick_drift as kdkd, KickDrift};
+        let Opening {
+            chain,
+            cur,
+            next,
+            kick0,
+            c: [c0, d0, c1, d1],
+            hi,
+        } = self;
+        let kd = KickDrift { c0, d0, c1, d1 };
+        match (kick0, c1 != 0.0, d1 != 0.0) {
+            (true, true, true) => kdkd::<PRE, true, true, true>(chain, kd, cur, next, 0, hi),
+            (true, true, false) => kdkd::<PRE, true, true, false>(chain, kd, cur, next, 0, hi),
+            (true, false, true) => kdkd::<PRE, true, false, true>(chain, kd, cur, next, 0, hi),
+            (true, false, false) => kdkd::<PRE, true, false, false>(chain, kd, cur, next, 0, hi),
+            (false, true, true) => kdkd::<PRE, false, true, true>(chain, kd, cur, next, 0, hi),
+            (false, true, false) => kdkd::<PRE, false, true, false>(chain, kd, cur, next, 0, hi),
+            (false, false, true) => kdkd::<PRE, false, false, true>(chain, kd, cur, next, 0, hi),
+            (false, false, false) => kdkd::<PRE, false, false, false>(chain, kd, cur, next, 0, hi),
+        }
+        true
+    }
+}
+
 /// The portable stage, block by block.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]

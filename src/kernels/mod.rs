@@ -10,7 +10,8 @@
 //! - [`forces`]: `Chain::accelerations` (`a = M^{-1} F(x)`), at a chosen level, and on a
 //!   prefix of the chain (the active region of the explicit methods).
 //! - [`velocity_verlet`]: one velocity-Verlet step (drift, forces, kick) in one blocked pass.
-//! - [`kick_drift`]: one in-place kick-drift stage of a splitting method in one blocked pass.
+//! - [`kick_drift`]: one in-place kick-drift stage of a splitting method in one blocked pass,
+//!   and (AVX2) a step's opening kick and drift fused with its first stage.
 //! - [`stage`]: one Runge-Kutta(-Nyström) stage, positions formed in registers, in one pass.
 //! - `avx512`, `avx2`, `avx2_stage` (crate-internal): the hand-written Hertz kernels of the
 //!   families above.
@@ -50,14 +51,27 @@ pub(crate) fn vv_ends<const PRE: bool>(
     lo: usize,
     hi: usize,
 ) -> (f64, f64) {
+    let half_h = 0.5 * h;
+    let drift = |i: usize| cur.x[i] + h * (cur.v[i] + half_h * cur.a[i]);
+    ends_drifted::<PRE>(chain, cur, next, lo, hi, drift)
+}
+
+/// [`vv_ends`] for any opening kick and drift: `drift(i)` is bead i's drifted displacement.
+#[inline(always)]
+pub(crate) fn ends_drifted<const PRE: bool>(
+    chain: &Chain,
+    cur: &State,
+    next: &State,
+    lo: usize,
+    hi: usize,
+    drift: impl Fn(usize) -> f64,
+) -> (f64, f64) {
     let n = chain.len();
     assert!(hi <= n && n >= 1 && (lo < hi || (lo == 0 && hi == 0)));
     assert!(cur.x.len() == n && cur.v.len() == n && cur.a.len() == n);
     assert!(next.x.len() == n && next.v.len() == n && next.a.len() == n);
     assert!(chain.stiffness.len() + 1 >= n && chain.rest_overlap.len() + 1 >= n);
     assert!(chain.inv_mass.len() >= n);
-    let half_h = 0.5 * h;
-    let drift = |i: usize| cur.x[i] + h * (cur.v[i] + half_h * cur.a[i]);
     // Contact lo-1 sits between two beads at rest when lo > 0, drifted exactly as the full
     // step drifts them.
     let f_left = chain.force_left_of::<_, PRE>(Hertz, lo, drift(lo.max(1) - 1), drift(lo));
