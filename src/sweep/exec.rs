@@ -210,7 +210,11 @@ pub fn run_tasks(
                                     .create(true)
                                     .open(p)
                                 {
-                                    let _ = writeln!(f, "{} {}", t.index, std::process::id());
+                                    // One write per line: `writeln!` on a file makes a
+                                    // write per piece, which workers appending at once
+                                    // interleave.
+                                    let line = format!("{} {}\n", t.index, std::process::id());
+                                    let _ = f.write_all(line.as_bytes());
                                 }
                             }
                             g.2 += res.wall_seconds;
