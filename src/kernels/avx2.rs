@@ -415,6 +415,21 @@ pub(crate) unsafe fn kick_drift_stage<const PRE: bool>(
     let cv = _mm256_set1_pd(c);
     let dv = _mm256_set1_pd(d);
     let mut carry = _mm256_set1_pd(f_prev);
+    // Chunk j's accelerations stored, its kick and drift (`xl`: its positions before the
+    // drift) made.
+    let kick_drift4 = |j: usize, acc: __m256d, xl: __m256d| {
+        _mm256_storeu_pd(a.add(j), acc);
+        if kick || drift {
+            let mut vi = _mm256_loadu_pd(v.add(j));
+            if kick {
+                vi = _mm256_add_pd(vi, _mm256_mul_pd(cv, acc));
+                _mm256_storeu_pd(v.add(j), vi);
+            }
+            if drift {
+                _mm256_storeu_pd(x.add(j), _mm256_add_pd(xl, _mm256_mul_pd(dv, vi)));
+            }
+        }
+    };
     let vend = hi.min(n - 1);
     let mut i = 0;
     // Pipelined as the velocity-Verlet sweep is: iteration i forms the overlaps of chunk i + 8, the
@@ -445,18 +460,7 @@ pub(crate) unsafe fn kick_drift_stage<const PRE: bool>(
                 _mm256_sub_pd(shift_in(carry, f0), f0),
                 _mm256_loadu_pd(inv_m.add(i)),
             );
-            _mm256_storeu_pd(a.add(i), acc);
-            if kick || drift {
-                let mut vi = _mm256_loadu_pd(v.add(i));
-                if kick {
-                    vi = _mm256_add_pd(vi, _mm256_mul_pd(cv, acc));
-                    _mm256_storeu_pd(v.add(i), vi);
-                }
-                if drift {
-                    let xl = _mm256_loadu_pd(x.add(i));
-                    _mm256_storeu_pd(x.add(i), _mm256_add_pd(xl, _mm256_mul_pd(dv, vi)));
-                }
-            }
+            kick_drift4(i, acc, _mm256_loadu_pd(x.add(i)));
             carry = f0;
             i += 4;
             (f0, d1) = (f1, d2);
@@ -473,17 +477,7 @@ pub(crate) unsafe fn kick_drift_stage<const PRE: bool>(
             _mm256_sub_pd(shift_in(carry, f), f),
             _mm256_loadu_pd(inv_m.add(i)),
         );
-        _mm256_storeu_pd(a.add(i), acc);
-        if kick || drift {
-            let mut vi = _mm256_loadu_pd(v.add(i));
-            if kick {
-                vi = _mm256_add_pd(vi, _mm256_mul_pd(cv, acc));
-                _mm256_storeu_pd(v.add(i), vi);
-            }
-            if drift {
-                _mm256_storeu_pd(x.add(i), _mm256_add_pd(xl, _mm256_mul_pd(dv, vi)));
-            }
-        }
+        kick_drift4(i, acc, xl);
         carry = f;
         i += 4;
     }

@@ -132,8 +132,10 @@ pub(super) unsafe fn stage<
         xs,
         lx,
         xp,
+        ap,
         k,
         d0,
+        inv_m,
         m,
         x_m,
         store_x,
@@ -160,12 +162,7 @@ pub(super) unsafe fn stage<
             let x4 = sweep.lx.at4::<NESTED, NT, MASK>(i + 16);
             let d3 = sweep.overlap4(i + 12, x3, x4);
             let f1 = sweep.force_of(i + 4, d1);
-            let acc = _mm256_mul_pd(
-                _mm256_sub_pd(shift_in(carry, f0), f0),
-                _mm256_loadu_pd(inv_m.add(i)),
-            );
-            sweep.store(i, x0);
-            _mm256_storeu_pd(ap.add(i), acc);
+            sweep.finish(i, carry, f0, x0);
             carry = f0;
             i += 4;
             (x0, f0) = (x1, f1);
@@ -190,12 +187,7 @@ pub(super) unsafe fn stage<
                 xnn = sweep.ahead(i + 8);
                 f_n = sweep.force4(i + 4, xn, xnn);
             }
-            let acc = _mm256_mul_pd(
-                _mm256_sub_pd(shift_in(carry, f), f),
-                _mm256_loadu_pd(inv_m.add(i)),
-            );
-            sweep.store(i, xl);
-            _mm256_storeu_pd(ap.add(i), acc);
+            sweep.finish(i, carry, f, xl);
             carry = f;
             i += 4;
             if !more {
@@ -259,8 +251,10 @@ struct Sweep<
     xs: &'a Sum<'a>,
     lx: Lanes,
     xp: *mut f64,
+    ap: *mut f64,
     k: *const f64,
     d0: *const f64,
+    inv_m: *const f64,
     m: usize,
     x_m: f64,
     store_x: bool,
@@ -312,6 +306,18 @@ impl<const PRE: bool, const NESTED: bool, const NT: usize, const MASK: u32, cons
             _mm256_loadu_pd(self.k.add(j)),
             _mm256_mul_pd(d, _mm256_sqrt_pd(d)),
         )
+    }
+
+    /// Chunk j's accelerations from its forces `f` and the previous chunk's `carry`, stored
+    /// with what [`Self::store`] writes (`xl`: the chunk's positions).
+    #[inline(always)]
+    unsafe fn finish(&self, j: usize, carry: __m256d, f: __m256d, xl: __m256d) {
+        let acc = _mm256_mul_pd(
+            _mm256_sub_pd(shift_in(carry, f), f),
+            _mm256_loadu_pd(self.inv_m.add(j)),
+        );
+        self.store(j, xl);
+        _mm256_storeu_pd(self.ap.add(j), acc);
     }
 
     /// What a chunk writes besides its accelerations.
