@@ -17,8 +17,29 @@ use std::arch::x86_64::*;
 /// as `f64::max`).
 #[inline(always)]
 pub(super) unsafe fn hertz(k: __m256d, d: __m256d) -> __m256d {
-    let d = _mm256_max_pd(d, _mm256_setzero_pd());
+    hertz_clamped(k, _mm256_max_pd(d, _mm256_setzero_pd()))
+}
+
+/// [`hertz`] after its `max`: `k d^{3/2}` for overlaps `d >= 0` (the staged sweeps form the
+/// clamped overlaps of a chunk an iteration before its forces).
+#[inline(always)]
+pub(super) unsafe fn hertz_clamped(k: __m256d, d: __m256d) -> __m256d {
     _mm256_mul_pd(k, _mm256_mul_pd(d, _mm256_sqrt_pd(d)))
+}
+
+/// The overlaps `d` (positions' differences) of contacts `j..j+4` with the rest overlap added
+/// when `PRE`, clamped at zero as [`hertz`] clamps them.
+#[inline(always)]
+pub(super) unsafe fn clamp_overlap<const PRE: bool>(
+    d: __m256d,
+    d0: *const f64,
+    j: usize,
+) -> __m256d {
+    let mut d = d;
+    if PRE {
+        d = _mm256_add_pd(d, _mm256_loadu_pd(d0.add(j)));
+    }
+    _mm256_max_pd(d, _mm256_setzero_pd())
 }
 
 /// `[p_3, f_0, f_1, f_2]`: the contact forces on the left of the chunk's four beads, the
@@ -285,19 +306,9 @@ pub(crate) unsafe fn kick_drift_kick_drift<
     // loop takes over and forms its first chunks again.
     if i + 16 <= vend && i + 20 <= n {
         let overlap = |j: usize, xl: __m256d, xl_n: __m256d| {
-            let mut d = _mm256_sub_pd(xl, shift_out(xl, xl_n));
-            if PRE {
-                d = _mm256_add_pd(d, _mm256_loadu_pd(d0.add(j)));
-            }
-            _mm256_max_pd(d, _mm256_setzero_pd())
+            clamp_overlap::<PRE>(_mm256_sub_pd(xl, shift_out(xl, xl_n)), d0, j)
         };
-        // `hertz` after its `max`, which `overlap` made.
-        let force = |j: usize, d: __m256d| {
-            _mm256_mul_pd(
-                _mm256_loadu_pd(k.add(j)),
-                _mm256_mul_pd(d, _mm256_sqrt_pd(d)),
-            )
-        };
+        let force = |j: usize, d: __m256d| hertz_clamped(_mm256_loadu_pd(k.add(j)), d);
         let (mut vh0, mut x0) = drift4::<K0>(x, v, a, c0v, d0v, i);
         let (mut vh1, mut x1) = drift4::<K0>(x, v, a, c0v, d0v, i + 4);
         let (mut vh2, mut x2) = drift4::<K0>(x, v, a, c0v, d0v, i + 8);
@@ -438,19 +449,10 @@ pub(crate) unsafe fn kick_drift_stage<const PRE: bool>(
     // what the loop below reads.
     if i + 12 <= vend {
         let overlap = |j: usize| {
-            let mut d = _mm256_sub_pd(_mm256_loadu_pd(x.add(j)), _mm256_loadu_pd(x.add(j + 1)));
-            if PRE {
-                d = _mm256_add_pd(d, _mm256_loadu_pd(d0.add(j)));
-            }
-            _mm256_max_pd(d, _mm256_setzero_pd())
+            let d = _mm256_sub_pd(_mm256_loadu_pd(x.add(j)), _mm256_loadu_pd(x.add(j + 1)));
+            clamp_overlap::<PRE>(d, d0, j)
         };
-        // `hertz` after its `max`, which `overlap` made.
-        let force = |j: usize, d: __m256d| {
-            _mm256_mul_pd(
-                _mm256_loadu_pd(k.add(j)),
-                _mm256_mul_pd(d, _mm256_sqrt_pd(d)),
-            )
-        };
+        let force = |j: usize, d: __m256d| hertz_clamped(_mm256_loadu_pd(k.add(j)), d);
         let mut f0 = force(i, overlap(i));
         let mut d1 = overlap(i + 4);
         while i + 12 <= vend {

@@ -4,7 +4,7 @@
 
 #![cfg(target_arch = "x86_64")]
 
-use super::avx2::{hertz, last, load3, shift_in, shift_out};
+use super::avx2::{clamp_overlap, hertz, hertz_clamped, last, load3, shift_in, shift_out};
 use super::stage::{StageOut, Sum, MAX_INNER, MAX_TERMS};
 use crate::chain::law::Hertz;
 use crate::chain::Chain;
@@ -288,24 +288,16 @@ impl<const PRE: bool, const NESTED: bool, const NT: usize, const MASK: u32, cons
         hertz(_mm256_loadu_pd(self.k.add(j)), d)
     }
 
-    /// [`Self::force4`] in two parts, for the pipelined sweep: the overlaps, up to `hertz`'s
-    /// `max`, ...
+    /// [`Self::force4`] in two parts, for the pipelined sweep: the clamped overlaps, ...
     #[inline(always)]
     unsafe fn overlap4(&self, j: usize, xl: __m256d, xr: __m256d) -> __m256d {
-        let mut d = _mm256_sub_pd(xl, shift_out(xl, xr));
-        if PRE {
-            d = _mm256_add_pd(d, _mm256_loadu_pd(self.d0.add(j)));
-        }
-        _mm256_max_pd(d, _mm256_setzero_pd())
+        clamp_overlap::<PRE>(_mm256_sub_pd(xl, shift_out(xl, xr)), self.d0, j)
     }
 
-    /// ... and the rest of `hertz` on them.
+    /// ... and the forces from them.
     #[inline(always)]
     unsafe fn force_of(&self, j: usize, d: __m256d) -> __m256d {
-        _mm256_mul_pd(
-            _mm256_loadu_pd(self.k.add(j)),
-            _mm256_mul_pd(d, _mm256_sqrt_pd(d)),
-        )
+        hertz_clamped(_mm256_loadu_pd(self.k.add(j)), d)
     }
 
     /// Chunk j's accelerations from its forces `f` and the previous chunk's `carry`, stored
