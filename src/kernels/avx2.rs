@@ -254,9 +254,13 @@ pub(crate) unsafe fn kick_drift_kick_drift<
     );
     let (c0v, d0v) = (_mm256_set1_pd(c0), _mm256_set1_pd(dr0));
     let (c1v, d1v) = (_mm256_set1_pd(c1), _mm256_set1_pd(d1));
-    // The closing kick and drift of chunk j from its opening kick `vh`, drift `xl` and
-    // accelerations, stored.
-    let close = |j: usize, vh: __m256d, xl: __m256d, acc: __m256d| {
+    // Chunk j's accelerations from its forces `f` and the previous chunk's `carry`, then its
+    // closing kick and drift from its opening kick `vh` and drift `xl`, stored.
+    let close = |j: usize, carry: __m256d, f: __m256d, vh: __m256d, xl: __m256d| {
+        let acc = _mm256_mul_pd(
+            _mm256_sub_pd(shift_in(carry, f), f),
+            _mm256_loadu_pd(inv_m.add(j)),
+        );
         let mut vv = vh;
         if K1 {
             vv = _mm256_add_pd(vh, _mm256_mul_pd(c1v, acc));
@@ -320,11 +324,7 @@ pub(crate) unsafe fn kick_drift_kick_drift<
             let (vh4, x4) = drift4::<K0>(x, v, a, c0v, d0v, i + 16);
             let d3 = overlap(i + 12, x3, x4);
             let f1 = force(i + 4, d1);
-            let acc = _mm256_mul_pd(
-                _mm256_sub_pd(shift_in(carry, f0), f0),
-                _mm256_loadu_pd(inv_m.add(i)),
-            );
-            close(i, vh0, x0, acc);
+            close(i, carry, f0, vh0, x0);
             carry = f0;
             i += 4;
             (vh0, x0, f0) = (vh1, x1, f1);
@@ -344,11 +344,7 @@ pub(crate) unsafe fn kick_drift_kick_drift<
                 (vh_nn, xl_nn) = next_drift(i + 8);
                 f_n = force4(i + 4, xl_n, xl_nn);
             }
-            let acc = _mm256_mul_pd(
-                _mm256_sub_pd(shift_in(carry, f), f),
-                _mm256_loadu_pd(inv_m.add(i)),
-            );
-            close(i, vh, xl, acc);
+            close(i, carry, f, vh, xl);
             carry = f;
             i += 4;
             if !more {
@@ -368,11 +364,7 @@ pub(crate) unsafe fn kick_drift_kick_drift<
             d = _mm256_add_pd(d, load3(d0, i));
         }
         let f = _mm256_blend_pd::<0b1000>(hertz(load3(k, i), d), _mm256_set1_pd(f_right));
-        let acc = _mm256_mul_pd(
-            _mm256_sub_pd(shift_in(_mm256_set1_pd(f_prev), f), f),
-            _mm256_loadu_pd(inv_m.add(i)),
-        );
-        close(i, vh, xl, acc);
+        close(i, _mm256_set1_pd(f_prev), f, vh, xl);
         return;
     }
     while i < hi {
