@@ -293,13 +293,13 @@ pub(crate) unsafe fn kick_drift_kick_drift<
             (_mm256_setzero_pd(), _mm256_set1_pd(drift(j)))
         }
     };
-    let force4 = |j: usize, xl: __m256d, xl_next: __m256d| {
-        let mut d = _mm256_sub_pd(xl, shift_out(xl, xl_next));
-        if PRE {
-            d = _mm256_add_pd(d, _mm256_loadu_pd(d0.add(j)));
-        }
-        hertz(_mm256_loadu_pd(k.add(j)), d)
+    // The clamped overlaps of contacts j..j+4 from the chunk's and the next chunk's drifted
+    // positions, and the forces from them (`hertz`, in two parts for the staged loop).
+    let overlap = |j: usize, xl: __m256d, xl_n: __m256d| {
+        clamp_overlap::<PRE>(_mm256_sub_pd(xl, shift_out(xl, xl_n)), d0, j)
     };
+    let force = |j: usize, d: __m256d| hertz_clamped(_mm256_loadu_pd(k.add(j)), d);
+    let force4 = |j: usize, xl: __m256d, xl_n: __m256d| force(j, overlap(j, xl, xl_n));
     // The steady state, pipelined over four chunks: iteration i drifts chunk i + 16, forms the
     // overlaps of chunk i + 12, the forces of chunk i + 4 and kicks and stores chunk i, each from
     // values an earlier iteration made. No chain within an iteration runs from a load to a store;
@@ -309,10 +309,6 @@ pub(crate) unsafe fn kick_drift_kick_drift<
     // was the limit.) The pipeline leaves off up to five chunks before the end, where the one-chunk
     // loop takes over and forms its first chunks again.
     if i + 16 <= vend && i + 20 <= n {
-        let overlap = |j: usize, xl: __m256d, xl_n: __m256d| {
-            clamp_overlap::<PRE>(_mm256_sub_pd(xl, shift_out(xl, xl_n)), d0, j)
-        };
-        let force = |j: usize, d: __m256d| hertz_clamped(_mm256_loadu_pd(k.add(j)), d);
         let (mut vh0, mut x0) = drift4::<K0>(x, v, a, c0v, d0v, i);
         let (mut vh1, mut x1) = drift4::<K0>(x, v, a, c0v, d0v, i + 4);
         let (mut vh2, mut x2) = drift4::<K0>(x, v, a, c0v, d0v, i + 8);
@@ -418,9 +414,20 @@ pub(crate) unsafe fn kick_drift_stage<const PRE: bool>(
     let cv = _mm256_set1_pd(c);
     let dv = _mm256_set1_pd(d);
     let mut carry = _mm256_set1_pd(f_prev);
-    // Chunk j's accelerations stored, its kick and drift (`xl`: its positions before the
-    // drift) made.
-    let kick_drift4 = |j: usize, acc: __m256d, xl: __m256d| {
+    // The clamped overlaps of contacts j..j+4 (positions before this stage's drift), and the
+    // forces from them (`hertz`, in two parts for the staged loop).
+    let overlap = |j: usize| {
+        let d = _mm256_sub_pd(_mm256_loadu_pd(x.add(j)), _mm256_loadu_pd(x.add(j + 1)));
+        clamp_overlap::<PRE>(d, d0, j)
+    };
+    let force = |j: usize, d: __m256d| hertz_clamped(_mm256_loadu_pd(k.add(j)), d);
+    // Chunk j's accelerations from its forces `f` and the previous chunk's `carry`, stored,
+    // and its kick and drift (`xl`: its positions before the drift) made.
+    let kick_drift4 = |j: usize, carry: __m256d, f: __m256d, xl: __m256d| {
+        let acc = _mm256_mul_pd(
+            _mm256_sub_pd(shift_in(carry, f), f),
+            _mm256_loadu_pd(inv_m.add(j)),
+        );
         _mm256_storeu_pd(a.add(j), acc);
         if kick || drift {
             let mut vi = _mm256_loadu_pd(v.add(j));
@@ -440,38 +447,20 @@ pub(crate) unsafe fn kick_drift_stage<const PRE: bool>(
     // stage drifts them (chunk i + 8 is drifted two iterations later), so the in-place update reads
     // what the loop below reads.
     if i + 12 <= vend {
-        let overlap = |j: usize| {
-            let d = _mm256_sub_pd(_mm256_loadu_pd(x.add(j)), _mm256_loadu_pd(x.add(j + 1)));
-            clamp_overlap::<PRE>(d, d0, j)
-        };
-        let force = |j: usize, d: __m256d| hertz_clamped(_mm256_loadu_pd(k.add(j)), d);
         let mut f0 = force(i, overlap(i));
         let mut d1 = overlap(i + 4);
         while i + 12 <= vend {
             let d2 = overlap(i + 8);
             let f1 = force(i + 4, d1);
-            let acc = _mm256_mul_pd(
-                _mm256_sub_pd(shift_in(carry, f0), f0),
-                _mm256_loadu_pd(inv_m.add(i)),
-            );
-            kick_drift4(i, acc, _mm256_loadu_pd(x.add(i)));
+            kick_drift4(i, carry, f0, _mm256_loadu_pd(x.add(i)));
             carry = f0;
             i += 4;
             (f0, d1) = (f1, d2);
         }
     }
     while i + 4 <= vend {
-        let xl = _mm256_loadu_pd(x.add(i));
-        let mut dl = _mm256_sub_pd(xl, _mm256_loadu_pd(x.add(i + 1)));
-        if PRE {
-            dl = _mm256_add_pd(dl, _mm256_loadu_pd(d0.add(i)));
-        }
-        let f = hertz(_mm256_loadu_pd(k.add(i)), dl);
-        let acc = _mm256_mul_pd(
-            _mm256_sub_pd(shift_in(carry, f), f),
-            _mm256_loadu_pd(inv_m.add(i)),
-        );
-        kick_drift4(i, acc, xl);
+        let f = force(i, overlap(i));
+        kick_drift4(i, carry, f, _mm256_loadu_pd(x.add(i)));
         carry = f;
         i += 4;
     }

@@ -205,12 +205,7 @@ pub(super) unsafe fn stage<
             d = _mm256_add_pd(d, load3(d0, i));
         }
         let f = _mm256_blend_pd::<0b1000>(hertz(load3(k, i), d), _mm256_set1_pd(f_right));
-        let acc = _mm256_mul_pd(
-            _mm256_sub_pd(shift_in(_mm256_set1_pd(f_prev), f), f),
-            _mm256_loadu_pd(inv_m.add(i)),
-        );
-        sweep.store(i, xl);
-        _mm256_storeu_pd(ap.add(i), acc);
+        sweep.finish(i, _mm256_set1_pd(f_prev), f, xl);
         return;
     }
     while i < m {
@@ -281,11 +276,7 @@ impl<const PRE: bool, const NESTED: bool, const NT: usize, const MASK: u32, cons
     /// The forces of contacts j..j+4 from the positions of the chunk and of the next.
     #[inline(always)]
     unsafe fn force4(&self, j: usize, xl: __m256d, xr: __m256d) -> __m256d {
-        let mut d = _mm256_sub_pd(xl, shift_out(xl, xr));
-        if PRE {
-            d = _mm256_add_pd(d, _mm256_loadu_pd(self.d0.add(j)));
-        }
-        hertz(_mm256_loadu_pd(self.k.add(j)), d)
+        self.force_of(j, self.overlap4(j, xl, xr))
     }
 
     /// [`Self::force4`] in two parts, for the pipelined sweep: the clamped overlaps, ...

@@ -109,19 +109,16 @@ impl<'a> Terms<'a> {
     /// The terms of `sum_k w_k F_k[..b]` over the stages `k < w.len()` in `fs` (stage-major,
     /// `n` per stage) with `w_k != 0`; with `keep_first`, stage 0's term whatever its weight.
     pub(super) fn new(fs: &'a [f64], n: usize, b: usize, w: &'a [f64], keep_first: bool) -> Self {
-        let len = w
-            .iter()
-            .enumerate()
-            .filter(|&(k, &wk)| wk != 0.0 || (k == 0 && keep_first))
-            .count();
-        Terms {
+        let mut t = Terms {
             fs,
             n,
             b,
             w,
             keep_first,
-            len,
-        }
+            len: 0,
+        };
+        t.len = t.stages().count();
+        t
     }
 
     /// The stages of the terms, in order.
@@ -144,13 +141,9 @@ impl<'a> Terms<'a> {
     fn fixed<const K: usize>(&self) -> ([&'a [f64]; K], [f64; K]) {
         debug_assert_eq!(K, self.len);
         let (mut rows, mut ws) = ([&self.fs[..0]; K], [0.0; K]);
-        let mut m = 0;
-        for (k, &wk) in self.w.iter().enumerate() {
-            if (wk != 0.0 || (k == 0 && self.keep_first)) && m < K {
-                rows[m] = &self.fs[k * self.n..k * self.n + self.b];
-                ws[m] = wk;
-                m += 1;
-            }
+        for (m, k) in self.stages().take(K).enumerate() {
+            rows[m] = &self.fs[k * self.n..k * self.n + self.b];
+            ws[m] = self.w[k];
         }
         (rows, ws)
     }
@@ -380,7 +373,7 @@ pub(super) fn velocities(v0: &[f64], fs: &[f64], n: usize, w: &[f64], h: f64, ou
 
 /// [`positions`] as a [`Sum`] over beads `0..b` of `[x0, v0]` and the stage rows `fs` (each
 /// `b` beads), for the one-pass stages: `(x0 + ch v0) + h2 w_0 F_0`, then `+ h2 w_k F_k` for
-/// every non-zero `w_k`, the operations of [`positions_blocked`].
+/// every non-zero `w_k`, the operations of [`positions`].
 pub(super) fn positions_sum<'a>(
     [x0, v0]: [&'a [f64]; 2],
     fs: &[&'a [f64]],
