@@ -44,38 +44,85 @@ impl Lanes {
 
     /// The sum over beads `j..j+4` ([`Sum::at`]'s operations, lane by lane), for a sum of
     /// `NT` terms whose nested terms have one inner term each where `MASK` has a bit: a
-    /// straight line of operations (loops over a sum's terms cost twice the sweep).
+    /// straight line of operations (loops over a sum's terms cost twice the sweep). With it,
+    /// the rows it loaded: term t's row (plain sums), or its inner row (nested sums, where
+    /// `MASK` has bit t; zero elsewhere).
     #[inline(always)]
-    unsafe fn at4<const NESTED: bool, const NT: usize, const MASK: u32>(
+    unsafe fn at4_rows<const NESTED: bool, const NT: usize, const MASK: u32>(
         &self,
         j: usize,
-    ) -> __m256d {
+    ) -> (__m256d, [__m256d; NT]) {
+        let mut loaded = [_mm256_setzero_pd(); NT];
         let mut acc = _mm256_loadu_pd(self.first.add(j));
         if NESTED {
             let base = _mm256_loadu_pd(self.base.add(j));
             let mut u = 0;
-            for t in 0..NT {
+            for (t, l) in loaded.iter_mut().enumerate() {
                 let mut s = base;
                 if (MASK >> t) & 1 == 1 {
                     let r = _mm256_loadu_pd(self.irows[u].add(j));
+                    *l = r;
                     s = _mm256_add_pd(s, _mm256_mul_pd(self.iw[u], r));
                     u += 1;
                 }
                 acc = _mm256_add_pd(acc, _mm256_mul_pd(self.w[t], s));
             }
         } else {
-            for t in 0..NT {
+            for (t, l) in loaded.iter_mut().enumerate() {
                 let r = _mm256_loadu_pd(self.rows[t].add(j));
+                *l = r;
                 acc = _mm256_add_pd(acc, _mm256_mul_pd(self.w[t], r));
             }
+        }
+        (acc, loaded)
+    }
+
+    /// The plain sum of `NV` terms over beads `j..j+4`, taking term t's row from `shared[t + 1]`
+    /// (rows another sum has loaded) where `SHARE` says they are the same rows
+    /// ([`shares_rows`]).
+    #[inline(always)]
+    unsafe fn at4_sharing<const NV: usize, const SHARE: bool, const NT: usize>(
+        &self,
+        j: usize,
+        shared: &[__m256d; NT],
+    ) -> __m256d {
+        let mut acc = _mm256_loadu_pd(self.first.add(j));
+        for t in 0..NV {
+            let r = if SHARE && t + 1 < NT {
+                shared[t + 1]
+            } else {
+                _mm256_loadu_pd(self.rows[t].add(j))
+            };
+            acc = _mm256_add_pd(acc, _mm256_mul_pd(self.w[t], r));
         }
         acc
     }
 }
 
+/// True when term t of the velocity sum `vs` reads the row that term t + 1 of the position sum
+/// `xs` reads (its row, or its inner row when nested), for every t with t + 1 < `xs.len`: as a
+/// step end's `x'` and `v'` both read the stage accelerations. The sweep then loads each such
+/// row once for both sums.
+fn shares_rows(xs: &Sum, vs: &Sum) -> bool {
+    let mut inner = 0;
+    let mut xrows = [std::ptr::null(); MAX_TERMS];
+    for (t, row) in xrows.iter_mut().enumerate().take(xs.len) {
+        let n_inner = xs.inner_of(t).len();
+        *row = match xs.base {
+            None => xs.terms[t].1.as_ptr(),
+            Some(_) if n_inner == 1 => xs.inner[inner].1.as_ptr(),
+            Some(_) => std::ptr::null(),
+        };
+        inner += n_inner;
+    }
+    (0..vs.len)
+        .filter(|t| t + 1 < xs.len)
+        .all(|t| !xrows[t + 1].is_null() && vs.terms[t].1.as_ptr() == xrows[t + 1])
+}
+
 /// [`Chain::stage`] (`NESTED`: `xs` is a nested sum), bit for bit the passes: the sum into a
 /// row, then [`super::avx2::accelerations`] on it. `NT`, `MASK`: the shape of `xs` (see
-/// [`Lanes::at4`]), `NV`: the number of terms of the velocity sum (0: none).
+/// [`Lanes::at4_rows`]), `NV`: the number of terms of the velocity sum (0: none).
 ///
 /// # Safety
 /// The CPU must support AVX2; the shapes are those [`Chain::stage`] checks.
@@ -93,6 +140,32 @@ pub(super) unsafe fn stage<
     a: &mut [f64],
     m: usize,
 ) {
+    if NV > 0 && out.v.as_ref().is_some_and(|(vs, _)| shares_rows(xs, vs)) {
+        stage_sharing::<PRE, NESTED, NT, MASK, NV, true>(chain, xs, out, a, m)
+    } else {
+        stage_sharing::<PRE, NESTED, NT, MASK, NV, false>(chain, xs, out, a, m)
+    }
+}
+
+/// [`stage`], the velocity sum's rows taken from the position sum's loads when `SHARE`.
+///
+/// # Safety
+/// As [`stage`]; `SHARE` only when [`shares_rows`].
+#[target_feature(enable = "avx2")]
+unsafe fn stage_sharing<
+    const PRE: bool,
+    const NESTED: bool,
+    const NT: usize,
+    const MASK: u32,
+    const NV: usize,
+    const SHARE: bool,
+>(
+    chain: &Chain,
+    xs: &Sum,
+    out: StageOut,
+    a: &mut [f64],
+    m: usize,
+) {
     let n = chain.len();
     assert!(chain.stiffness.len() + 1 >= n && chain.rest_overlap.len() + 1 >= n);
     assert!(chain.inv_mass.len() >= n && a.len() >= m);
@@ -103,9 +176,9 @@ pub(super) unsafe fn stage<
         v,
     } = out;
     let lx = Lanes::new(xs);
-    let (vs, vp) = match v {
-        Some((s, row)) => (Some((Lanes::new(s), s)), row.as_mut_ptr()),
-        None => (None, std::ptr::null_mut()),
+    let (vs, vl, vp) = match v {
+        Some((s, row)) => (Some(s), Lanes::new(s), row.as_mut_ptr()),
+        None => (None, Lanes::new(&Sum::plain(&[])), std::ptr::null_mut()),
     };
     let (xp, ap) = (x.as_mut_ptr(), a.as_mut_ptr());
     let (k, d0, inv_m) = (
@@ -128,7 +201,7 @@ pub(super) unsafe fn stage<
     } else {
         *xp.add(m)
     };
-    let sweep = Sweep::<PRE, NESTED, NT, MASK, NV> {
+    let sweep = Sweep::<PRE, NESTED, NT, MASK, NV, SHARE> {
         xs,
         lx,
         xp,
@@ -139,7 +212,7 @@ pub(super) unsafe fn stage<
         m,
         x_m,
         store_x,
-        vs: vs.as_ref().map(|(l, s)| (l, *s)),
+        vl,
         vp,
     };
     let vend = m.min(n - 1);
@@ -151,15 +224,15 @@ pub(super) unsafe fn stage<
     // chunks again and goes on.
     if i + 16 <= vend && i + 20 <= m {
         let mut carry = _mm256_set1_pd(f_prev);
-        let mut x0 = sweep.lx.at4::<NESTED, NT, MASK>(i);
-        let mut x1 = sweep.lx.at4::<NESTED, NT, MASK>(i + 4);
-        let mut x2 = sweep.lx.at4::<NESTED, NT, MASK>(i + 8);
-        let mut x3 = sweep.lx.at4::<NESTED, NT, MASK>(i + 12);
+        let mut x0 = sweep.sum4(i);
+        let mut x1 = sweep.sum4(i + 4);
+        let mut x2 = sweep.sum4(i + 8);
+        let mut x3 = sweep.sum4(i + 12);
         let mut f0 = sweep.force_of(i, sweep.overlap4(i, x0, x1));
         let mut d1 = sweep.overlap4(i + 4, x1, x2);
         let mut d2 = sweep.overlap4(i + 8, x2, x3);
         while i + 16 <= vend && i + 20 <= m {
-            let x4 = sweep.lx.at4::<NESTED, NT, MASK>(i + 16);
+            let x4 = sweep.sum4(i + 16);
             let d3 = sweep.overlap4(i + 12, x3, x4);
             let f1 = sweep.force_of(i + 4, d1);
             sweep.finish(i, carry, f0, x0);
@@ -176,7 +249,7 @@ pub(super) unsafe fn stage<
         // Software-pipelined by one chunk, as the velocity-Verlet sweep: the next chunk's
         // positions and square roots are issued before this chunk's differences and stores.
         let mut carry = _mm256_set1_pd(f_prev);
-        let mut xl = sweep.lx.at4::<NESTED, NT, MASK>(i);
+        let mut xl = sweep.sum4(i);
         let mut xn = sweep.ahead(i + 4);
         let mut f = sweep.force4(i, xl, xn);
         loop {
@@ -199,7 +272,7 @@ pub(super) unsafe fn stage<
     }
     if m == n && i + 4 == n {
         // The last four beads: three contacts and the right boundary force.
-        let xl = sweep.lx.at4::<NESTED, NT, MASK>(i);
+        let xl = sweep.sum4(i);
         let mut d = _mm256_sub_pd(xl, shift_out(xl, _mm256_setzero_pd()));
         if PRE {
             d = _mm256_add_pd(d, load3(d0, i));
@@ -224,7 +297,7 @@ pub(super) unsafe fn stage<
         if store_x {
             *xp.add(i) = xi;
         }
-        if let Some((_, s)) = &vs {
+        if let Some(s) = vs {
             *vp.add(i) = s.at(i);
         }
         *ap.add(i) = (f_prev - f) * chain.inv_mass[i];
@@ -242,6 +315,7 @@ struct Sweep<
     const NT: usize,
     const MASK: u32,
     const NV: usize,
+    const SHARE: bool,
 > {
     xs: &'a Sum<'a>,
     lx: Lanes,
@@ -253,19 +327,39 @@ struct Sweep<
     m: usize,
     x_m: f64,
     store_x: bool,
-    vs: Option<(&'a Lanes, &'a Sum<'a>)>,
+    /// The velocity sum (`NV > 0`), stored into `vp`.
+    vl: Lanes,
     vp: *mut f64,
 }
 
-impl<const PRE: bool, const NESTED: bool, const NT: usize, const MASK: u32, const NV: usize>
-    Sweep<'_, PRE, NESTED, NT, MASK, NV>
+impl<
+        const PRE: bool,
+        const NESTED: bool,
+        const NT: usize,
+        const MASK: u32,
+        const NV: usize,
+        const SHARE: bool,
+    > Sweep<'_, PRE, NESTED, NT, MASK, NV, SHARE>
 {
+    /// The positions of beads j..j+4 (a whole chunk in 0..m), and the velocity sum there
+    /// stored: it does not depend on the stage's forces, so it is formed with the positions
+    /// from the rows they load (`SHARE`) rather than a chunk's forces later.
+    #[inline(always)]
+    unsafe fn sum4(&self, j: usize) -> __m256d {
+        let (xl, loaded) = self.lx.at4_rows::<NESTED, NT, MASK>(j);
+        if NV > 0 {
+            let vv = self.vl.at4_sharing::<NV, SHARE, NT>(j, &loaded);
+            _mm256_storeu_pd(self.vp.add(j), vv);
+        }
+        xl
+    }
+
     /// The positions of beads j..j+4 given that bead j exists: whole when the chunk lies in
     /// 0..m, else only lane 0 is used (bead m, when m < N, is `x_m`).
     #[inline(always)]
     unsafe fn ahead(&self, j: usize) -> __m256d {
         if j + 4 <= self.m {
-            self.lx.at4::<NESTED, NT, MASK>(j)
+            self.sum4(j)
         } else if j < self.m {
             _mm256_set1_pd(self.xs.at(j))
         } else {
@@ -291,26 +385,18 @@ impl<const PRE: bool, const NESTED: bool, const NT: usize, const MASK: u32, cons
         hertz_clamped(_mm256_loadu_pd(self.k.add(j)), d)
     }
 
-    /// Chunk j's accelerations from its forces `f` and the previous chunk's `carry`, stored
-    /// with what [`Self::store`] writes (`xl`: the chunk's positions).
+    /// Chunk j's accelerations from its forces `f` and the previous chunk's `carry`, stored,
+    /// and its positions `xl` when they are stored (the step end's `x'`; its `v'` went out
+    /// with [`Self::sum4`]).
     #[inline(always)]
     unsafe fn finish(&self, j: usize, carry: __m256d, f: __m256d, xl: __m256d) {
         let acc = _mm256_mul_pd(
             _mm256_sub_pd(shift_in(carry, f), f),
             _mm256_loadu_pd(self.inv_m.add(j)),
         );
-        self.store(j, xl);
-        _mm256_storeu_pd(self.ap.add(j), acc);
-    }
-
-    /// What a chunk writes besides its accelerations.
-    #[inline(always)]
-    unsafe fn store(&self, j: usize, xl: __m256d) {
         if self.store_x {
             _mm256_storeu_pd(self.xp.add(j), xl);
         }
-        if let Some((l, _)) = self.vs {
-            _mm256_storeu_pd(self.vp.add(j), l.at4::<false, NV, 0>(j));
-        }
+        _mm256_storeu_pd(self.ap.add(j), acc);
     }
 }
