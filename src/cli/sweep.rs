@@ -50,6 +50,8 @@ pub struct LocateArgs {
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// The located axis [default: the spec's [locate] axis, else its only axis].
+    // (The brackets are clap's help text, not a rustdoc link.)
+    #[allow(rustdoc::broken_intra_doc_links)]
     #[arg(long, value_name = "KEY")]
     pub axis: Option<String>,
     /// Observable column to locate in (replaces the spec's targets); with --find and --tol.

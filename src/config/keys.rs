@@ -177,7 +177,7 @@ macro_rules! key {
     };
 }
 
-/// The `[chain]` damping keys (docs/dissipation.md), declared with [`damping_key!`].
+/// The `[chain]` damping keys (docs/dissipation.md), declared with `damping_key!`.
 pub const DAMPING_KEYS: &[&str] = &[
     "dissipation",
     "dissipative_constant",

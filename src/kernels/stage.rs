@@ -12,7 +12,7 @@
 //! Every value is formed with the operations of the passes, in their order (one term added
 //! at a time, `V_k` as its own pass forms it), so the bits are those of the passes
 //! (tests/bitwise_simd.rs compares them). Only the elastic Hertz law at the AVX2 and AVX-512
-//! levels has the one-pass kernel ([`super::avx2_stage`]), for the shapes of sum listed
+//! levels has the one-pass kernel (`avx2_stage`), for the shapes of sum listed
 //! below (those of the registry's tableaus and their near kin): each is a straight line of
 //! operations, as a loop over a sum's terms costs twice the sweep. Elsewhere
 //! ([`Chain::has_one_pass_stage`], [`has_straight_line`]) the engines run the passes.

@@ -603,7 +603,7 @@ pub fn write_all(
     Ok(names)
 }
 
-/// The rows of a committed `study.csv` (the columns [`csv`] writes).
+/// The rows of a committed `study.csv` (the columns [`csv()`] writes).
 pub fn rows_from_csv(text: &str) -> Result<Vec<Row>, String> {
     let mut r = csv::Reader::from_reader(text.as_bytes());
     let h = r.headers().map_err(|e| e.to_string())?.clone();

@@ -694,7 +694,7 @@ fn report(dir: &Path, missing: &[usize], subs: &[Submission]) -> (String, usize)
     (s, groups.len())
 }
 
-/// The array indices that held the tasks in `missing`, one line each (see [`report`]).
+/// The array indices that held the tasks in `missing`, one line each (see `report`).
 pub fn failure_report(dir: &Path, missing: &[usize], subs: &[Submission]) -> String {
     report(dir, missing, subs).0
 }

@@ -7,7 +7,7 @@
 //! `f = x^{3/2} + gamma x'` (Hertz with a linear dashpot, `gamma = c T / m_eff`), and clipped
 //! at zero under the force rule. This module integrates it with classical RK4 in the time
 //! `tau` from a start at `x = tau - ...` (one short analytic step over the square-root onset,
-//! see [`reference`]) and lands the last step exactly on the end of contact (`x = 0` or
+//! see [`reference()`]) and lands the last step exactly on the end of contact (`x = 0` or
 //! `f = 0`) by bisection of the step length. It is not the chain code: one scalar equation,
 //! its own stepper, so that it judges granchain's integrators rather than repeating them.
 //! The convergence evidence is [`Reference::change`]: the same problem at half the step.

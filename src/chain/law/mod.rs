@@ -14,13 +14,13 @@
 //! # Velocity-dependent (dissipative) contacts
 //!
 //! Damping is not a law of its own but a [`Damping`] the chain carries on top of its elastic
-//! law ([`damping`]): a model ([`Viscoelastic`], Kuwabara & Kono, Jpn. J. Appl. Phys. 26, 1230
+//! law (`damping`): a model ([`Viscoelastic`], Kuwabara & Kono, Jpn. J. Appl. Phys. 26, 1230
 //! (1987), Brilliantov et al., Phys. Rev. E 53, 5382 (1996); [`Dashpot`]), an end-of-contact
 //! rule and one coefficient per contact. The elastic kernels above never see it: a chain
 //! without damping runs exactly the code it always ran (fused and hand-written kernels
 //! included), and a damped chain takes the generic velocity-dependent path of
 //! `Chain::accelerations_xv` (`src/chain/damped.rs`), compiled per law through the same
-//! [`Kernel`] dispatch. docs/dissipation.md has the physics and the numerics.
+//! `Kernel` dispatch. docs/dissipation.md has the physics and the numerics.
 
 mod damping;
 mod dashpot;
