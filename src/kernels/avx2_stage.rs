@@ -45,13 +45,14 @@ impl Lanes {
     /// The sum over beads `j..j+4` ([`Sum::at`]'s operations, lane by lane), for a sum of
     /// `NT` terms whose nested terms have one inner term each where `MASK` has a bit: a
     /// straight line of operations (loops over a sum's terms cost twice the sweep). With it,
-    /// the rows it loaded: term t's row (plain sums), or its inner row (nested sums, where
-    /// `MASK` has bit t; zero elsewhere).
+    /// the rows it loaded: the row of term 0 (plain sums) or the base row (nested sums), and
+    /// term t's row (plain sums) or its inner row (nested sums, where `MASK` has bit t; zero
+    /// elsewhere).
     #[inline(always)]
     unsafe fn at4_rows<const NESTED: bool, const NT: usize, const MASK: u32>(
         &self,
         j: usize,
-    ) -> (__m256d, [__m256d; NT]) {
+    ) -> (__m256d, __m256d, [__m256d; NT]) {
         let mut loaded = [_mm256_setzero_pd(); NT];
         let mut acc = _mm256_loadu_pd(self.first.add(j));
         if NESTED {
@@ -67,26 +68,33 @@ impl Lanes {
                 }
                 acc = _mm256_add_pd(acc, _mm256_mul_pd(self.w[t], s));
             }
+            (acc, base, loaded)
         } else {
             for (t, l) in loaded.iter_mut().enumerate() {
                 let r = _mm256_loadu_pd(self.rows[t].add(j));
                 *l = r;
                 acc = _mm256_add_pd(acc, _mm256_mul_pd(self.w[t], r));
             }
+            let first = loaded.first().copied().unwrap_or(_mm256_setzero_pd());
+            (acc, first, loaded)
         }
-        (acc, loaded)
     }
 
-    /// The plain sum of `NV` terms over beads `j..j+4`, taking term t's row from `shared[t + 1]`
-    /// (rows another sum has loaded) where `SHARE` says they are the same rows
-    /// ([`shares_rows`]).
+    /// The plain sum of `NV` terms over beads `j..j+4`, taking its first row from
+    /// `shared_first` and term t's row from `shared[t + 1]` (rows another sum has loaded,
+    /// [`Self::at4_rows`]) where `SHARE` says they are the same rows ([`shares_rows`]).
     #[inline(always)]
     unsafe fn at4_sharing<const NV: usize, const SHARE: bool, const NT: usize>(
         &self,
         j: usize,
+        shared_first: __m256d,
         shared: &[__m256d; NT],
     ) -> __m256d {
-        let mut acc = _mm256_loadu_pd(self.first.add(j));
+        let mut acc = if SHARE {
+            shared_first
+        } else {
+            _mm256_loadu_pd(self.first.add(j))
+        };
         for t in 0..NV {
             let r = if SHARE && t + 1 < NT {
                 shared[t + 1]
@@ -99,11 +107,20 @@ impl Lanes {
     }
 }
 
-/// True when term t of the velocity sum `vs` reads the row that term t + 1 of the position sum
-/// `xs` reads (its row, or its inner row when nested), for every t with t + 1 < `xs.len`: as a
-/// step end's `x'` and `v'` both read the stage accelerations. The sweep then loads each such
-/// row once for both sums.
+/// True when the velocity sum `vs` starts from the row of the position sum `xs`'s term 0 (its
+/// base row when nested), and its term t reads the row that term t + 1 of `xs` reads (its row,
+/// or its inner row when nested), for every t with t + 1 < `xs.len`: as a step end's `x'` and
+/// `v'` both read `v` and the stage accelerations. The sweep then loads each such row once for
+/// both sums.
 fn shares_rows(xs: &Sum, vs: &Sum) -> bool {
+    let first = match xs.base {
+        Some(b) => b.as_ptr(),
+        None if xs.len > 0 => xs.terms[0].1.as_ptr(),
+        None => return false,
+    };
+    if vs.first.as_ptr() != first {
+        return false;
+    }
     let mut inner = 0;
     let mut xrows = [std::ptr::null(); MAX_TERMS];
     for (t, row) in xrows.iter_mut().enumerate().take(xs.len) {
@@ -220,8 +237,9 @@ unsafe fn stage_sharing<
     // The steady state, pipelined over four chunks as the velocity-Verlet sweep: iteration i
     // sums the positions of chunk i + 16, forms the overlaps of chunk i + 12, the forces of
     // chunk i + 4 and the accelerations of chunk i, each from values an earlier iteration
-    // made. It leaves off up to five chunks before the end; the loop below forms its first
-    // chunks again and goes on.
+    // made. It leaves off up to five chunks before the end, where the loop below takes over
+    // from its first two chunks.
+    let mut seed = None;
     if i + 16 <= vend && i + 20 <= m {
         let mut carry = _mm256_set1_pd(f_prev);
         let mut x0 = sweep.sum4(i);
@@ -244,14 +262,17 @@ unsafe fn stage_sharing<
             x3 = x4;
         }
         f_prev = last(carry);
+        // The loop ran: i + 12 <= vend, and chunk i + 4 is whole (as `ahead` would form it).
+        seed = Some((x0, x1, f0));
     }
     if i + 4 <= vend {
         // Software-pipelined by one chunk, as the velocity-Verlet sweep: the next chunk's
         // positions and square roots are issued before this chunk's differences and stores.
         let mut carry = _mm256_set1_pd(f_prev);
-        let mut xl = sweep.sum4(i);
-        let mut xn = sweep.ahead(i + 4);
-        let mut f = sweep.force4(i, xl, xn);
+        let (mut xl, mut xn, mut f) = seed.unwrap_or_else(|| {
+            let (xl, xn) = (sweep.sum4(i), sweep.ahead(i + 4));
+            (xl, xn, sweep.force4(i, xl, xn))
+        });
         loop {
             let more = i + 8 <= vend;
             let (mut xnn, mut f_n) = (xn, f);
@@ -346,9 +367,9 @@ impl<
     /// from the rows they load (`SHARE`) rather than a chunk's forces later.
     #[inline(always)]
     unsafe fn sum4(&self, j: usize) -> __m256d {
-        let (xl, loaded) = self.lx.at4_rows::<NESTED, NT, MASK>(j);
+        let (xl, first, loaded) = self.lx.at4_rows::<NESTED, NT, MASK>(j);
         if NV > 0 {
-            let vv = self.vl.at4_sharing::<NV, SHARE, NT>(j, &loaded);
+            let vv = self.vl.at4_sharing::<NV, SHARE, NT>(j, first, &loaded);
             _mm256_storeu_pd(self.vp.add(j), vv);
         }
         xl
