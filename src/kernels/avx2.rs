@@ -307,8 +307,7 @@ pub(crate) unsafe fn kick_drift_kick_drift<
     // uops per chunk in flight. (Pipelined by one chunk, the sweep with its square root replaced by
     // a multiply took longer than the square roots alone take: the window, not an execution unit,
     // was the limit.) The pipeline leaves off up to five chunks before the end, where the one-chunk
-    // loop takes over from the pipeline's first two chunks.
-    let mut seed = None;
+    // loop takes over and forms its first chunks again.
     if i + 16 <= vend && i + 20 <= n {
         let (mut vh0, mut x0) = drift4::<K0>(x, v, a, c0v, d0v, i);
         let (mut vh1, mut x1) = drift4::<K0>(x, v, a, c0v, d0v, i + 4);
@@ -329,15 +328,11 @@ pub(crate) unsafe fn kick_drift_kick_drift<
             (vh2, x2, d2) = (vh3, x3, d3);
             (vh3, x3) = (vh4, x4);
         }
-        // The loop ran: i + 12 <= vend, and chunk i + 4 is whole (as next_drift would form it).
-        seed = Some((vh0, x0, vh1, x1, f0));
     }
     if i + 4 <= vend {
-        let (mut vh, mut xl, mut vh_n, mut xl_n, mut f) = seed.unwrap_or_else(|| {
-            let (vh, xl) = drift4::<K0>(x, v, a, c0v, d0v, i);
-            let (vh_n, xl_n) = next_drift(i + 4);
-            (vh, xl, vh_n, xl_n, force4(i, xl, xl_n))
-        });
+        let (mut vh, mut xl) = drift4::<K0>(x, v, a, c0v, d0v, i);
+        let (mut vh_n, mut xl_n) = next_drift(i + 4);
+        let mut f = force4(i, xl, xl_n);
         loop {
             let more = i + 8 <= vend;
             let (mut vh_nn, mut xl_nn, mut f_n) = (vh_n, xl_n, f);
