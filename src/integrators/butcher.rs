@@ -25,6 +25,7 @@ use super::active::ActiveRegion;
 use super::{FixedScheme, FixedStep, MethodInfo};
 use crate::chain::Chain;
 use crate::kernels::stage::{self, StageOut, Sum};
+use crate::layout::{slot, PerBead};
 use crate::state::State;
 
 /// An explicit Runge-Kutta tableau; row `i` of `a` has `i` entries (strictly lower
@@ -150,9 +151,13 @@ impl<'a> Terms<'a> {
     }
 }
 
-fn scratch(stages: usize, n: usize) -> Vec<Vec<f64>> {
+/// Stage rows `1..stages` of `n` beads (row 0, the step's start, is the state's own), placed
+/// in `slot` as the state's rows are (`crate::layout`): plain vectors of a power-of-two length
+/// land a few bytes past a multiple of 4 KiB from each other, and a step end that loads three
+/// of them while it stores into the next state was 1.17x slower at N 4096 than at 4000.
+fn scratch(stages: usize, n: usize, slot: usize) -> Vec<PerBead> {
     (0..stages)
-        .map(|i| if i == 0 { Vec::new() } else { vec![0.0; n] })
+        .map(|i| PerBead::zeros(if i == 0 { 0 } else { n }, slot))
         .collect()
 }
 
@@ -163,9 +168,9 @@ pub type RkMethod = FixedStep<RkScheme>;
 pub struct RkScheme {
     tab: ButcherTableau,
     /// Stage velocities `V_i` (the `x` slopes).
-    vs: Vec<Vec<f64>>,
+    vs: Vec<PerBead>,
     /// Stage accelerations `A_i`.
-    fs: Vec<Vec<f64>>,
+    fs: Vec<PerBead>,
     skip_inactive: bool,
     /// Every stage of the tableau has a one-pass kernel ([`one_pass_shapes`]).
     one_pass: bool,
@@ -201,8 +206,8 @@ impl RkMethod {
 impl RkScheme {
     fn ensure_scratch(&mut self, n: usize) {
         if self.fs.len() != self.tab.stages() || self.fs.get(1).is_some_and(|f| f.len() != n) {
-            self.vs = scratch(self.tab.stages(), n);
-            self.fs = scratch(self.tab.stages(), n);
+            self.vs = scratch(self.tab.stages(), n, slot::V);
+            self.fs = scratch(self.tab.stages(), n, slot::A);
         }
     }
 }
@@ -424,7 +429,7 @@ fn one_pass_step<T: OnePassSums>(
     h: f64,
     cur: &State,
     next: &mut State,
-    fs: &mut [Vec<f64>],
+    fs: &mut [PerBead],
     hi: usize,
 ) {
     let base = [&cur.x[..hi], &cur.v[..hi], &cur.a[..hi]];
@@ -465,7 +470,7 @@ fn stage_velocity<'a>(xs: &mut Sum<'a>, row: &[f64], h: f64, a0: &'a [f64], fs: 
 }
 
 /// The first `hi` beads of each stage row (index 0, unused, empty), without allocating.
-fn rows(fs: &[Vec<f64>], hi: usize) -> Rows<'_> {
+fn rows(fs: &[PerBead], hi: usize) -> Rows<'_> {
     let mut r = Rows {
         items: [&[][..]; MAX_TERMS],
         len: fs.len(),
@@ -495,7 +500,7 @@ pub type RknMethod = FixedStep<RknScheme>;
 pub struct RknScheme {
     tab: NystromTableau,
     /// Stage accelerations `F_i`.
-    fs: Vec<Vec<f64>>,
+    fs: Vec<PerBead>,
     skip_inactive: bool,
     /// Every stage of the tableau has a one-pass kernel ([`one_pass_shapes`]).
     one_pass: bool,
@@ -530,7 +535,7 @@ impl RknMethod {
 impl RknScheme {
     fn ensure_scratch(&mut self, n: usize) {
         if self.fs.len() != self.tab.stages() || self.fs.get(1).is_some_and(|f| f.len() != n) {
-            self.fs = scratch(self.tab.stages(), n);
+            self.fs = scratch(self.tab.stages(), n, slot::A);
         }
     }
 }
