@@ -154,9 +154,11 @@ impl<'a> Sum<'a> {
     }
 }
 
-/// Fewest beads a sweep must cover for the engines to take the one-pass stages: each call
-/// costs some 80 ns to set up its sums, which the passes' extra rows pay back from about 500
-/// beads on.
+/// Fewest beads a sweep must cover for the engines to take the one-pass stages. A one-pass
+/// call has a larger fixed cost than a pass (its sums' set-up, and the fill and drain of its
+/// pipelined sweep), which the rows it saves repay only on longer sweeps. The embedded pairs,
+/// whose error estimate and dense output outweigh their stages at a few hundred beads, repay
+/// it last, and they share this bound with the fixed-step engines (benches/README.md).
 pub const ONE_PASS_MIN_BEADS: usize = 512;
 
 /// What a one-pass stage writes besides the accelerations.
