@@ -21,15 +21,25 @@ struct Lanes {
 }
 
 impl Lanes {
+    /// No sum: the velocity lanes of a stage that stores no `v'` (never read).
+    #[inline(always)]
+    unsafe fn empty() -> Self {
+        Lanes {
+            first: std::ptr::null(),
+            base: std::ptr::null(),
+            w: [_mm256_setzero_pd(); MAX_TERMS],
+            rows: [std::ptr::null(); MAX_TERMS],
+            iw: [_mm256_setzero_pd(); MAX_INNER],
+            irows: [std::ptr::null(); MAX_INNER],
+        }
+    }
+
     #[inline(always)]
     unsafe fn new(s: &Sum) -> Self {
         let mut l = Lanes {
             first: s.first.as_ptr(),
             base: s.base.map_or(std::ptr::null(), |b| b.as_ptr()),
-            w: [_mm256_setzero_pd(); MAX_TERMS],
-            rows: [std::ptr::null(); MAX_TERMS],
-            iw: [_mm256_setzero_pd(); MAX_INNER],
-            irows: [std::ptr::null(); MAX_INNER],
+            ..Lanes::empty()
         };
         for (t, &(w, row, _)) in s.terms[..s.len].iter().enumerate() {
             l.w[t] = _mm256_set1_pd(w);
@@ -195,7 +205,7 @@ unsafe fn stage_sharing<
     let lx = Lanes::new(xs);
     let (vs, vl, vp) = match v {
         Some((s, row)) => (Some(s), Lanes::new(s), row.as_mut_ptr()),
-        None => (None, Lanes::new(&Sum::plain(&[])), std::ptr::null_mut()),
+        None => (None, Lanes::empty(), std::ptr::null_mut()),
     };
     let (xp, ap) = (x.as_mut_ptr(), a.as_mut_ptr());
     let (k, d0, inv_m) = (
