@@ -167,6 +167,7 @@ pub fn run_with_observers(
 
     observers.start(chain, &initial)?;
     method.start(chain, &initial)?;
+    method.set_dense_observers(observers.read_dense_output());
 
     let mut cur = initial;
     let mut next = State::zeros(n);
@@ -197,6 +198,7 @@ pub fn run_with_observers(
             step: counters.steps,
             active: method.active_len().unwrap_or(n).min(n),
             interpolated: method.interpolated(),
+            dense: method.dense_output(),
         };
         observers.observe(chain, &view)?;
         std::mem::swap(&mut cur, &mut next);

@@ -10,6 +10,7 @@
 
 use crate::chain::Chain;
 use crate::error::{InvalidValue, RunError};
+use crate::observe::DenseOutput;
 use crate::state::State;
 use serde::Serialize;
 use std::sync::LazyLock;
@@ -165,6 +166,18 @@ pub trait Integrator: Send {
     fn interpolated(&self) -> bool {
         false
     }
+
+    /// The method's own interpolant of the internal step that contains the step it produced
+    /// last, if it has one (the embedded pairs' quintic Hermite); observers locate events on
+    /// it ([`crate::observe::dense`]).
+    fn dense_output(&self) -> Option<&dyn DenseOutput> {
+        None
+    }
+
+    /// Told by the driver after [`Integrator::start`]: every observer of the run reads
+    /// [`Integrator::dense_output`] ([`crate::observe::Observer::reads_dense_output`]), so a
+    /// method that cuts its steps into sub-steps for the observers' cubics need not.
+    fn set_dense_observers(&mut self, _all: bool) {}
 
     /// Advance one step from `cur`, writing the new state into `next` (`t`, `x`, `v` and
     /// `a = accelerations(x)` all valid on return). The step ends at `t_max` at the latest.

@@ -1,6 +1,6 @@
 //! Contact events of chosen contacts: when they open and close, and their largest overlap,
 //! located inside steps with the cubic Hermite interpolant of the overlap (derivative: the
-//! relative velocity).
+//! relative velocity), or on the method's own interpolant where it has one.
 //!
 //! Result file: `contacts.json`, the list of [`ContactHistory`].
 
@@ -81,20 +81,51 @@ impl Observer for Contacts {
             let c = h.contact - 1;
             let (d0, r0) = Self::ends(chain, view.prev, c);
             let (d1, r1) = Self::ends(chain, view.cur, c);
+            let events = (d0 > 0.0) != (d1 > 0.0) || (r0 > 0.0 && r1 <= 0.0);
+            if !events {
+                if d1 > h.max_overlap {
+                    h.max_overlap = d1;
+                    h.max_overlap_time = view.cur.t;
+                }
+                continue;
+            }
+            // The overlap over the step: the method's interpolant of the two beads (the rest
+            // overlap added), or the cubic Hermite of its ends.
+            let rest = chain.rest_overlap[c];
+            let dense = view
+                .motion(c)
+                .zip(view.motion(c + 1))
+                .map(|((a, lo, hi), (b, ..))| (a.minus(&b), lo, hi));
+            let time = |th: f64| match &dense {
+                Some((m, ..)) => m.t0 + th * m.h,
+                None => view.prev.t + th * hstep,
+            };
             if d0 > 0.0 && d1 <= 0.0 {
-                let th = hermite::falling_zero(d0, r0, d1, r1, hstep);
-                h.releases.push(view.prev.t + th * hstep);
+                let th = match &dense {
+                    Some((m, lo, hi)) => m.falling_through(0, -rest, *lo, *hi),
+                    None => hermite::falling_zero(d0, r0, d1, r1, hstep),
+                };
+                h.releases.push(time(th));
             } else if d0 <= 0.0 && d1 > 0.0 {
-                let th = hermite::falling_zero(-d0, -r0, -d1, -r1, hstep);
+                let th = match &dense {
+                    Some((m, lo, hi)) => m.rising_through(0, -rest, *lo, *hi),
+                    None => hermite::falling_zero(-d0, -r0, -d1, -r1, hstep),
+                };
                 if !(d0 == 0.0 && h.closings.last() == Some(&view.prev.t)) {
-                    h.closings.push(view.prev.t + th * hstep);
+                    h.closings.push(time(th));
                 }
             }
             if r0 > 0.0 && r1 <= 0.0 {
-                let (th, dmax) = hermite::maximum(d0, r0, d1, r1, hstep);
+                let (th, dmax) = match &dense {
+                    Some((m, lo, hi)) => {
+                        let th = m.falling_through(1, 0.0, *lo, *hi);
+                        (th, rest + m.displacement(th))
+                    }
+                    None => hermite::maximum(d0, r0, d1, r1, hstep),
+                };
                 if dmax > h.max_overlap {
                     h.max_overlap = dmax;
-                    h.max_overlap_time = view.prev.t + th * hstep;
+                    h.max_overlap_time = time(th);
                 }
             }
             if d1 > h.max_overlap {
@@ -103,6 +134,10 @@ impl Observer for Contacts {
             }
         }
         Ok(())
+    }
+
+    fn reads_dense_output(&self) -> bool {
+        true
     }
 
     fn file_name(&self) -> Option<&'static str> {

@@ -279,6 +279,13 @@ impl Observer for Invariants {
         Ok(())
     }
 
+    /// An elastic chain's invariants are sampled at step ends only. A damped chain's
+    /// dissipated energy is summed over the steps handed out, from their two ends; it wants
+    /// the sub-steps.
+    fn reads_dense_output(&self) -> bool {
+        self.dissipation.is_none()
+    }
+
     /// A last sample of the whole chain.
     fn finish(&mut self, chain: &Chain, s: &State, steps: u64) -> Result<(), RunError> {
         if let Some(d) = &self.dissipation {

@@ -5,7 +5,9 @@
 //! with the final state. Between the ends of a step an observer interpolates with the cubic
 //! Hermite polynomial of each bead's velocity (derivative: acceleration) or displacement
 //! (derivative: velocity), which every method supports because every method leaves `a` valid;
-//! so no observable is quantised to the step grid.
+//! so no observable is quantised to the step grid. A method with an interpolant of its own
+//! (the adaptive pairs' quintic Hermite, [`dense`]) offers it in the view, and the view's
+//! `*_at` functions and the event locators of the built-in observers use it instead.
 //!
 //! The driver ([`crate::run::run`]) holds the observers of a run in an [`Observers`] set: the
 //! [`Peaks`] observer, which the stop condition and progress read, and every observer of
@@ -15,6 +17,7 @@
 //! the others.
 
 pub mod contacts;
+pub mod dense;
 pub mod invariants;
 pub mod peaks;
 pub mod profiles;
@@ -22,6 +25,7 @@ pub mod series;
 
 /// Kept so observer code can keep writing `hermite::`; the module lives in `numerics`.
 pub use crate::numerics::hermite;
+pub use dense::{BeadMotion, DenseOutput};
 
 use crate::chain::Chain;
 use crate::error::RunError;
@@ -70,6 +74,9 @@ pub struct StepView<'a> {
     /// `cur` is an observer sub-step of the method (an interpolant inside a longer step,
     /// [`crate::integrators::Integrator::interpolated`]), not a state the method computed.
     pub interpolated: bool,
+    /// The method's own interpolant of the internal step containing this one, if it has one
+    /// ([`crate::integrators::Integrator::dense_output`]).
+    pub dense: Option<&'a dyn DenseOutput>,
 }
 
 impl StepView<'_> {
@@ -77,8 +84,22 @@ impl StepView<'_> {
     pub fn h(&self) -> f64 {
         self.cur.t - self.prev.t
     }
-    /// Velocity of bead `i` at `t` inside the step (cubic Hermite).
+    /// The method's motion of bead `i` over its internal step, with this step's ends in its
+    /// `theta`; `None` when the method has no interpolant of its own.
+    pub fn motion(&self, i: usize) -> Option<(BeadMotion, f64, f64)> {
+        self.dense.map(|d| {
+            let m = d.bead(i);
+            (m, m.theta(self.prev.t), m.theta(self.cur.t))
+        })
+    }
+
+    /// Velocity of bead `i` at `t` inside the step (the method's interpolant, or the cubic
+    /// Hermite of the two ends).
     pub fn velocity_at(&self, i: usize, t: f64) -> f64 {
+        if let Some(d) = self.dense {
+            let m = d.bead(i);
+            return m.velocity(m.theta(t));
+        }
         let h = self.h();
         let th = if h > 0.0 { (t - self.prev.t) / h } else { 1.0 };
         hermite::value(
@@ -90,8 +111,13 @@ impl StepView<'_> {
             th,
         )
     }
-    /// Displacement of bead `i` at `t` inside the step (cubic Hermite).
+    /// Displacement of bead `i` at `t` inside the step (the method's interpolant, or the
+    /// cubic Hermite of the two ends).
     pub fn displacement_at(&self, i: usize, t: f64) -> f64 {
+        if let Some(d) = self.dense {
+            let m = d.bead(i);
+            return m.displacement(m.theta(t));
+        }
         let h = self.h();
         let th = if h > 0.0 { (t - self.prev.t) / h } else { 1.0 };
         hermite::value(
@@ -118,6 +144,15 @@ pub trait Observer: Any + Send + Sync {
     }
     /// After every accepted step. An error stops the run.
     fn observe(&mut self, chain: &Chain, view: &StepView) -> Result<(), RunError>;
+    /// Whether this observer looks inside a step only through [`StepView`]'s interpolating
+    /// functions and event locators ([`StepView::velocity_at`], [`StepView::motion`], ...),
+    /// which use the method's own interpolant when it has one. When every observer of a run
+    /// does, a method may hand its steps whole instead of cutting them into sub-steps for the
+    /// cubic ([`crate::integrators::Integrator::set_dense_observers`]). Asked after
+    /// [`Observer::start`]; `false` unless said.
+    fn reads_dense_output(&self) -> bool {
+        false
+    }
     /// Once, when the run has reached its stop, with the final state and the number of
     /// accepted steps. An error stops the run.
     fn finish(&mut self, _chain: &Chain, _state: &State, _steps: u64) -> Result<(), RunError> {
@@ -176,6 +211,11 @@ impl Observers {
         self.others
             .iter_mut()
             .try_for_each(|o| o.start(chain, state))
+    }
+
+    /// Whether every observer reads the method's interpolant ([`Observer::reads_dense_output`]).
+    pub fn read_dense_output(&self) -> bool {
+        self.peaks.reads_dense_output() && self.others.iter().all(|o| o.reads_dense_output())
     }
 
     /// [`Observer::observe`] of every observer.

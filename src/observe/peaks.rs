@@ -3,7 +3,8 @@
 //! Definitions (documented in the README and in every report):
 //! - a *velocity peak* of bead j is a local maximum of `v_j(t)`: a step on which the
 //!   acceleration changes from `> 0` to `<= 0`; its time and value are the maximum of the
-//!   step's cubic Hermite interpolant, not the nearest step. A bead that starts moving with
+//!   step's cubic Hermite interpolant (or of the method's own interpolant, where it has one:
+//!   the adaptive pairs' quintic Hermite), not the nearest step. A bead that starts moving with
 //!   `a <= 0` (the striker) has a peak at t0.
 //! - the *first peak* is the first such maximum whose value exceeds the threshold
 //!   (`observe.peak_threshold` times the largest initial speed): the leading pulse. Its time is
@@ -11,7 +12,8 @@
 //! - the *largest peak* is the largest local maximum over the whole run. The two differ where
 //!   the leading pulse breaks up (gamma near 0.6) or a light bead's velocity has two humps
 //!   (gamma 0.2-0.3); docs/definitions.md.
-//! - the *onset* is when `v_j` first rises through the threshold (linear interpolation).
+//! - the *onset* is when `v_j` first rises through the threshold (linear interpolation
+//!   between the step's ends, or the method's own interpolant).
 //!
 //! Result file: `peaks.csv`, one [`PeakRow`] per bead.
 
@@ -87,12 +89,39 @@ pub fn maximum_in_step(t0: f64, h: f64, v0: f64, a0: f64, v1: f64, a1: f64) -> P
     }
 }
 
+/// The velocity maximum of bead `i` inside the step, whose acceleration falls from `> 0` to
+/// `<= 0` across it: the maximum of the method's interpolant, or of the cubic Hermite.
+#[inline]
+pub fn maximum_of(view: &StepView, i: usize) -> Peak {
+    let (p, c) = (view.prev, view.cur);
+    match view.motion(i) {
+        Some((m, lo, hi)) => {
+            let (th, velocity) = m.velocity_maximum(lo, hi);
+            Peak {
+                time: m.t0 + th * m.h,
+                velocity,
+            }
+        }
+        None => maximum_in_step(p.t, view.h(), p.v[i], p.a[i], c.v[i], c.a[i]),
+    }
+}
+
+/// When the velocity of bead `i` rises through `thr` inside the step (below it at the start,
+/// not at the end): on the method's interpolant, or linearly between the ends.
+#[inline]
+pub fn rise_through(view: &StepView, i: usize, thr: f64) -> f64 {
+    let (p, c) = (view.prev, view.cur);
+    match view.motion(i) {
+        Some((m, lo, hi)) => m.t0 + m.rising_through(1, thr, lo, hi) * m.h,
+        None => p.t + view.h() * (thr - p.v[i]) / (c.v[i] - p.v[i]),
+    }
+}
+
 /// The velocity peak of bead `i` inside the step, if its acceleration falls through zero there.
 #[inline]
 pub fn peak_in_step(view: &StepView, i: usize) -> Option<Peak> {
     let (p, c) = (view.prev, view.cur);
-    (p.a[i] > 0.0 && c.a[i] <= 0.0)
-        .then(|| maximum_in_step(p.t, view.h(), p.v[i], p.a[i], c.v[i], c.a[i]))
+    (p.a[i] > 0.0 && c.a[i] <= 0.0).then(|| maximum_of(view, i))
 }
 
 /// Peak observer for every bead.
@@ -211,6 +240,10 @@ impl Observer for Peaks {
         Ok(())
     }
 
+    fn reads_dense_output(&self) -> bool {
+        true
+    }
+
     fn file_name(&self) -> Option<&'static str> {
         Some("peaks.csv")
     }
@@ -224,7 +257,6 @@ impl Peaks {
     #[inline(always)]
     fn scan(&mut self, view: &StepView) {
         let (p, c) = (view.prev, view.cur);
-        let h = view.h();
         let thr = self.threshold;
         let m = view.active.min(c.v.len());
         let (a0, a1, v0, v1) = (&p.a[..m], &c.a[..m], &p.v[..m], &c.v[..m]);
@@ -238,10 +270,10 @@ impl Peaks {
             if any_event(thr, &a0[r.clone()], &a1[r.clone()], &v0[r.clone()], &v1[r]) {
                 for i in start..end {
                     if a0[i] > 0.0 && a1[i] <= 0.0 {
-                        self.record(i, maximum_in_step(p.t, h, v0[i], a0[i], v1[i], a1[i]));
+                        self.record(i, maximum_of(view, i));
                     }
                     if v0[i] < thr && v1[i] >= thr && self.beads[i].onset.is_none() {
-                        self.beads[i].onset = Some(p.t + h * (thr - v0[i]) / (v1[i] - v0[i]));
+                        self.beads[i].onset = Some(rise_through(view, i, thr));
                     }
                 }
             }

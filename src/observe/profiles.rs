@@ -87,6 +87,10 @@ impl Profiles {
 }
 
 impl Observer for Profiles {
+    fn reads_dense_output(&self) -> bool {
+        true
+    }
+
     fn start(&mut self, _chain: &Chain, s: &State) -> Result<(), RunError> {
         while self.pending_times.last().is_some_and(|&t| t <= s.t) {
             let t = self.pending_times.pop().unwrap();

@@ -79,6 +79,10 @@ impl Observer for Series {
         Ok(())
     }
 
+    fn reads_dense_output(&self) -> bool {
+        true
+    }
+
     fn file_name(&self) -> Option<&'static str> {
         Some("series.csv")
     }

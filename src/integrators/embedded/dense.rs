@@ -3,6 +3,7 @@
 
 use super::blocks::{dense_blocked, midpoint_sumsq, LANES, MAX_STAGES};
 use super::{Embedded, NystromPair};
+use crate::observe::{BeadMotion, DenseOutput};
 
 /// The quintic Hermite of a step at `theta`, written as a combination of the stage
 /// accelerations (module docs): `x = x0 + theta h v0 + h^2 sum_k wx_k F_k`,
@@ -55,6 +56,67 @@ pub(super) fn dense_point(
     );
 }
 
+/// Power-basis coefficients of `theta^2 .. theta^5` of the quintic Hermite basis functions
+/// of `h^2 a0`, `x1`, `h v1` and `h^2 a1` ([`quintic_basis`] entries 2 to 5; the other two
+/// have no terms there once `x1` and `v1` are written over the stages).
+const QUINTIC_POWERS: [[f64; 4]; 4] = [
+    [0.5, -1.5, 1.5, -0.5],
+    [0.0, 10.0, -15.0, 6.0],
+    [0.0, -4.0, 7.0, -3.0],
+    [0.0, 0.5, -1.0, 0.5],
+];
+
+/// Weights of each stage acceleration in the coefficients `g2 .. g5` of the step's quintic
+/// ([`BeadMotion`]): `g_p = sum_k w_kp F_k`, the stage form of [`dense_point`] in powers of
+/// `theta`.
+pub(super) fn motion_weights(pair: &NystromPair) -> Vec<[f64; 4]> {
+    let s = pair.stages();
+    let [q2, q3, q4, q5] = QUINTIC_POWERS;
+    (0..s)
+        .map(|k| {
+            std::array::from_fn(|p| {
+                let mut w = q3[p] * pair.bx[k] + q4[p] * pair.bv[k];
+                if k == 0 {
+                    w += q2[p];
+                }
+                if k == s - 1 {
+                    w += q5[p];
+                }
+                w
+            })
+        })
+        .collect()
+}
+
+impl DenseOutput for Embedded {
+    /// Bead `i` over the current internal step: the quintic Hermite of `dense_point` in
+    /// powers of `theta`, with its linear `a` for the beads below `atol_v` at both ends.
+    fn bead(&self, i: usize) -> BeadMotion {
+        let h = self.end.t - self.t0;
+        if i >= self.zero_from.min(self.sweep_end) {
+            return BeadMotion::at_rest(self.t0, h);
+        }
+        let n = self.n;
+        let mut g = [0.0f64; 4];
+        for (k, w) in self.motion_w.iter().enumerate() {
+            let f = self.fs[k * n + i];
+            for p in 0..4 {
+                g[p] += w[p] * f;
+            }
+        }
+        let last = (self.motion_w.len() - 1) * n;
+        let slow = self.v0[i].abs() + self.end.v[i].abs() < self.atol_v;
+        BeadMotion {
+            t0: self.t0,
+            h,
+            x0: self.x0[i],
+            v0: self.v0[i],
+            g,
+            linear_a: (slow && !self.opts.substep_forces).then(|| (self.fs[i], self.fs[last + i])),
+        }
+    }
+}
+
 /// Quintic Hermite basis on [0, 1]: values and derivatives for `(p0, p0', p0'', p1, p1', p1'')`
 /// (derivatives per unit `theta`).
 pub fn quintic_basis(t: f64) -> ([f64; 6], [f64; 6]) {
@@ -99,6 +161,10 @@ impl Embedded {
         if self.opts.substeps > 0 {
             return self.opts.substeps;
         }
+        // Observers that locate their events on the quintic itself need no sub-steps.
+        if self.dense_observers && !self.opts.substep_forces {
+            return 1;
+        }
         let n = self.n;
         let h = self.end.t - self.t0;
         // A step cut short (landing on a release, or on t_max) is not subdivided: the cubic's
@@ -123,6 +189,28 @@ impl Embedded {
             1
         } else {
             (d.powf(0.25).ceil() as u32).min(16)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The power coefficients are those of the basis functions they stand for.
+    #[test]
+    fn quintic_powers_match_the_basis() {
+        for th in [0.0, 0.17, 0.5, 0.83, 1.0] {
+            let (q, _) = quintic_basis(th);
+            for (j, c) in QUINTIC_POWERS.iter().enumerate() {
+                let p = th * th * (c[0] + th * (c[1] + th * (c[2] + th * c[3])));
+                assert!(
+                    (p - q[j + 2]).abs() < 1e-15,
+                    "basis {} at {th}: {p} vs {}",
+                    j + 2,
+                    q[j + 2]
+                );
+            }
         }
     }
 }

@@ -64,11 +64,16 @@
 //!
 //! # What the observers see
 //!
-//! Observers interpolate each step they are given with cubic Hermite polynomials from
-//! `(x, v, a)` at both ends. Over a long step of a high-order pair that cubic is much less
-//! accurate than the step. So each accepted step is handed over as `m` sub-steps whose inner
-//! ends are points of the quintic Hermite interpolant of the step (from `x, v, a` at both ends;
-//! order 6 in the positions, 5 in the velocities, 4 in the accelerations; no extra stages).
+//! Without an interpolant of the method's own, observers interpolate each step they are given
+//! with cubic Hermite polynomials from `(x, v, a)` at both ends. Over a long step of a
+//! high-order pair that cubic is much less accurate than the step. The engine's interpolant is
+//! the quintic Hermite of the step (from `x, v, a` at both ends; order 6 in the positions, 5 in
+//! the velocities, 4 in the accelerations; no extra stages). It is offered bead by bead
+//! ([`crate::observe::DenseOutput`], in `dense`: the stage form below in powers of `theta`), and
+//! the built-in observers locate their events on it. When every observer of the run reads it
+//! (the driver calls [`Integrator::set_dense_observers`]), each accepted step is handed over
+//! whole. Otherwise (an observer of its own, a damped chain's dissipation sum) it is handed
+//! over as `m` sub-steps whose inner ends are points of the quintic.
 //! Substituting the step's own `x1 - x0 - h v0 = h^2 sum bx_k F_k` and
 //! `h (v1 - v0) = h^2 sum bv_k F_k`, the quintic is written in *stage form*,
 //! `x = x0 + theta h v0 + h^2 sum wx_k F_k`, `v = v0 + h sum wv_k F_k`, `a = sum wa_k F_k`:
@@ -90,7 +95,8 @@
 //! last stage is negative at mid-step) and would hand the peak observer spurious "maxima";
 //! there `a` is interpolated linearly between the ends, which keeps its sign.
 //!
-//! `m` is chosen per step (`substeps = 0`, the default): the cubic and the quintic are
+//! `m` is chosen per step (`substeps = 0`, the default; 1 when every observer reads the
+//! interpolant and `substep_forces` is off): the cubic and the quintic are
 //! compared at the step's midpoint in the step's own error norm (weighted RMS over the 2N
 //! components, the same weights and tolerances as the controller), and `m = ceil(d^{1/4})`
 //! (the cubic's error falls as `m^-4`), at most 16; or fixed by the constructor. The RMS
@@ -213,11 +219,16 @@ pub struct Embedded {
     reported_active: usize,
     /// Which beads of the driver's two buffers are known to be zero.
     region: ActiveRegion,
+    /// Every observer of the run reads [`DenseOutput`]: no sub-steps unless asked for.
+    dense_observers: bool,
+    /// [`dense::motion_weights`] of the pair.
+    motion_w: Vec<[f64; 4]>,
 }
 
 impl Embedded {
     /// An engine for `pair` with the step-size settings `s` and the engine options `opts`.
     pub fn new(info: &'static MethodInfo, pair: NystromPair, s: &Settings, opts: Options) -> Self {
+        let motion_w = dense::motion_weights(&pair);
         Embedded {
             info,
             one_pass: blocks::one_pass_shapes(&pair),
@@ -246,6 +257,8 @@ impl Embedded {
             sweep_end: 0,
             reported_active: 0,
             region: ActiveRegion::default(),
+            dense_observers: false,
+            motion_w,
         }
     }
 
@@ -401,6 +414,14 @@ impl Integrator for Embedded {
 
     fn interpolated(&self) -> bool {
         self.substeps_handed < self.step_substeps
+    }
+
+    fn dense_output(&self) -> Option<&dyn crate::observe::DenseOutput> {
+        Some(self)
+    }
+
+    fn set_dense_observers(&mut self, all: bool) {
+        self.dense_observers = all;
     }
 
     fn active_len(&self) -> Option<usize> {

@@ -1,0 +1,274 @@
+//! A method's own interpolant of its step (dense output), bead by bead, for observers that
+//! locate events inside a step.
+//!
+//! Without it, an observer interpolates between the two states of a step it is handed with
+//! the cubic Hermite of each bead ([`super::StepView`]). Over a long step of a high-order
+//! adaptive pair that cubic is much less accurate than the step, so such a method either hands
+//! out its step cut into sub-steps (each an extra state to compute and observe) or offers its
+//! own interpolant here. Observers that read the interpolant only through [`super::StepView`]
+//! say so ([`super::Observer::reads_dense_output`]); when every observer of a run does, the
+//! driver tells the method ([`crate::integrators::Integrator::set_dense_observers`]) and the
+//! method may hand its steps whole.
+//!
+//! The interpolant of one bead over a step from `t0` of length `h`, `theta = (t - t0) / h`:
+//! `x = x0 + theta h v0 + h^2 (g2 theta^2 + g3 theta^3 + g4 theta^4 + g5 theta^5)`, with `v`
+//! and `a` its first and second time derivatives. This is the form of the embedded pairs'
+//! quintic Hermite written over their stage accelerations: a bead in free flight has every
+//! `g` exactly zero, so its `a` is exactly zero and its `x` exact, with no `1/h` amplifying
+//! the rounding of `x1 - x0`.
+
+/// A method's interpolant of the internal step that contains the step last handed to the
+/// observers.
+pub trait DenseOutput {
+    /// The motion of bead `i` over that internal step.
+    fn bead(&self, i: usize) -> BeadMotion;
+}
+
+/// One bead's motion over one internal step (module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BeadMotion {
+    /// Start of the internal step, s.
+    pub t0: f64,
+    /// Its length, s.
+    pub h: f64,
+    /// Displacement at `t0`, m.
+    pub x0: f64,
+    /// Velocity at `t0`, m/s.
+    pub v0: f64,
+    /// Coefficients of `theta^2 .. theta^5` of `(x - x0 - theta h v0) / h^2`, m/s^2.
+    pub g: [f64; 4],
+    /// Where set, `a` is interpolated linearly between these end values instead of being the
+    /// polynomial's second derivative (the embedded pairs do so for beads slower than their
+    /// absolute velocity tolerance, where the quintic's `a` is not sign-faithful).
+    pub linear_a: Option<(f64, f64)>,
+}
+
+impl BeadMotion {
+    /// A bead at rest at zero displacement over the step.
+    pub fn at_rest(t0: f64, h: f64) -> Self {
+        BeadMotion {
+            t0,
+            h,
+            x0: 0.0,
+            v0: 0.0,
+            g: [0.0; 4],
+            linear_a: None,
+        }
+    }
+
+    /// `theta` of time `t`.
+    pub fn theta(&self, t: f64) -> f64 {
+        if self.h > 0.0 {
+            (t - self.t0) / self.h
+        } else {
+            1.0
+        }
+    }
+
+    /// Displacement at `theta`, m.
+    pub fn displacement(&self, th: f64) -> f64 {
+        let [g2, g3, g4, g5] = self.g;
+        let p = th * th * (g2 + th * (g3 + th * (g4 + th * g5)));
+        self.x0 + th * self.h * self.v0 + self.h * self.h * p
+    }
+
+    /// Velocity at `theta`, m/s.
+    pub fn velocity(&self, th: f64) -> f64 {
+        let [g2, g3, g4, g5] = self.g;
+        let p = th * (2.0 * g2 + th * (3.0 * g3 + th * (4.0 * g4 + th * 5.0 * g5)));
+        self.v0 + self.h * p
+    }
+
+    /// Acceleration at `theta`, m/s^2.
+    pub fn acceleration(&self, th: f64) -> f64 {
+        match self.linear_a {
+            Some((a0, a1)) => (1.0 - th) * a0 + th * a1,
+            None => self.poly_acceleration(th),
+        }
+    }
+
+    fn poly_acceleration(&self, th: f64) -> f64 {
+        let [g2, g3, g4, g5] = self.g;
+        2.0 * g2 + th * (6.0 * g3 + th * (12.0 * g4 + th * 20.0 * g5))
+    }
+
+    /// `h` times the time derivative of [`BeadMotion::acceleration`] at `theta`.
+    fn acceleration_per_theta(&self, th: f64) -> f64 {
+        match self.linear_a {
+            Some((a0, a1)) => a1 - a0,
+            None => {
+                let [_, g3, g4, g5] = self.g;
+                6.0 * g3 + th * (24.0 * g4 + th * 60.0 * g5)
+            }
+        }
+    }
+
+    /// `self - other` (two beads of the same step), e.g. a contact's overlap without its rest
+    /// overlap; its `a` is the polynomial's.
+    pub fn minus(&self, other: &BeadMotion) -> BeadMotion {
+        let g = std::array::from_fn(|p| self.g[p] - other.g[p]);
+        BeadMotion {
+            t0: self.t0,
+            h: self.h,
+            x0: self.x0 - other.x0,
+            v0: self.v0 - other.v0,
+            g,
+            linear_a: None,
+        }
+    }
+
+    /// The velocity maximum in `[lo, hi]` (in `theta`) where the acceleration falls from
+    /// `> 0` at `lo` to `<= 0` at `hi`: `(theta, velocity)`.
+    pub fn velocity_maximum(&self, lo: f64, hi: f64) -> (f64, f64) {
+        let th = falling_root(
+            |t| (self.acceleration(t), self.acceleration_per_theta(t)),
+            lo,
+            hi,
+        );
+        (th, self.velocity(th))
+    }
+
+    /// Where in `[lo, hi]` (in `theta`) the displacement (`order` 0) or the velocity (1)
+    /// falls through `level`, given that it is above it at `lo` and not at `hi`.
+    pub fn falling_through(&self, order: u8, level: f64, lo: f64, hi: f64) -> f64 {
+        self.crossing(order, level, 1.0, lo, hi)
+    }
+
+    /// Where in `[lo, hi]` the displacement (`order` 0) or the velocity (1) rises through
+    /// `level`, given that it is below it at `lo` and not at `hi`.
+    pub fn rising_through(&self, order: u8, level: f64, lo: f64, hi: f64) -> f64 {
+        self.crossing(order, level, -1.0, lo, hi)
+    }
+
+    /// Root of `sign (value - level)`, falling through zero in `[lo, hi]`.
+    fn crossing(&self, order: u8, level: f64, sign: f64, lo: f64, hi: f64) -> f64 {
+        let h = self.h;
+        if order == 0 {
+            falling_root(
+                |t| {
+                    let f = self.displacement(t) - level;
+                    (sign * f, sign * h * self.velocity(t))
+                },
+                lo,
+                hi,
+            )
+        } else {
+            falling_root(
+                |t| {
+                    let f = self.velocity(t) - level;
+                    (sign * f, sign * h * self.poly_acceleration(t))
+                },
+                lo,
+                hi,
+            )
+        }
+    }
+}
+
+/// Root in `[lo, hi]` of `f` (value and derivative) with `f(lo) > 0 >= f(hi)`: Newton's
+/// method kept inside the bracket (bisection where a Newton step would leave it), to a few
+/// ulp of `theta`. If the end values disagree with the bracket (rounding between the states
+/// handed out and the polynomial), the end nearer a root is returned.
+pub fn falling_root(f: impl Fn(f64) -> (f64, f64), lo: f64, hi: f64) -> f64 {
+    let ((flo, _), (fhi, _)) = (f(lo), f(hi));
+    // A NaN end is not above zero either.
+    if flo.is_nan() || flo <= 0.0 {
+        return lo;
+    }
+    if fhi > 0.0 {
+        return hi;
+    }
+    let (mut lo, mut hi) = (lo, hi);
+    let mut t = (lo + (hi - lo) * flo / (flo - fhi)).clamp(lo, hi);
+    for _ in 0..100 {
+        let (ft, dt) = f(t);
+        if ft > 0.0 {
+            lo = t;
+        } else {
+            hi = t;
+        }
+        let mut tn = if dt != 0.0 { t - ft / dt } else { f64::NAN };
+        if !(tn > lo && tn < hi) {
+            tn = 0.5 * (lo + hi);
+        }
+        if (tn - t).abs() <= 4.0 * f64::EPSILON * t.abs().max(f64::MIN_POSITIVE)
+            || hi - lo <= 4.0 * f64::EPSILON
+        {
+            return tn;
+        }
+        t = tn;
+    }
+    t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A bead whose quintic is known in closed form: x = 1 + 2 theta h + h^2 (theta^2 - theta^5).
+    fn sample() -> BeadMotion {
+        BeadMotion {
+            t0: 3.0,
+            h: 0.5,
+            x0: 1.0,
+            v0: 2.0,
+            g: [1.0, 0.0, 0.0, -1.0],
+            linear_a: None,
+        }
+    }
+
+    #[test]
+    fn derivatives_are_those_of_the_polynomial() {
+        let m = sample();
+        let (h, th) = (m.h, 0.3f64);
+        assert_eq!(m.displacement(0.0), 1.0);
+        let x = 1.0 + 2.0 * th * h + h * h * (th * th - th.powi(5));
+        assert!((m.displacement(th) - x).abs() < 1e-15);
+        let v = 2.0 + h * (2.0 * th - 5.0 * th.powi(4));
+        assert!((m.velocity(th) - v).abs() < 1e-15);
+        let a = 2.0 - 20.0 * th.powi(3);
+        assert!((m.acceleration(th) - a).abs() < 1e-14);
+        // Central differences of x and v in time.
+        let e = 1e-6;
+        let dx = (m.displacement(th + e) - m.displacement(th - e)) / (2.0 * e * h);
+        assert!((dx - v).abs() < 1e-8);
+        let dv = (m.velocity(th + e) - m.velocity(th - e)) / (2.0 * e * h);
+        assert!((dv - a).abs() < 1e-7);
+    }
+
+    #[test]
+    fn velocity_maximum_is_where_the_acceleration_vanishes() {
+        // a = 2 - 20 theta^3 = 0 at theta = 0.1^(1/3).
+        let (th, v) = sample().velocity_maximum(0.0, 1.0);
+        let want = 0.1f64.cbrt();
+        assert!((th - want).abs() < 1e-15, "{th} vs {want}");
+        let m = sample();
+        assert!(v >= m.velocity(want - 1e-4) && v >= m.velocity(want + 1e-4));
+    }
+
+    #[test]
+    fn falling_through_finds_the_level_crossing() {
+        // v = 2 + 0.5 (2 theta - 5 theta^4) falls through 2 at theta^3 = 0.4.
+        let m = sample();
+        let th = m.falling_through(1, 2.0, 0.5, 1.0);
+        assert!((th - 0.4f64.cbrt()).abs() < 1e-15, "{th}");
+        // Rising through 2.2 on the way up: 0.2 = theta - 2.5 theta^4 near 0.2.
+        let up = m.rising_through(1, 2.2, 0.0, 0.5);
+        assert!(
+            (m.velocity(up) - 2.2).abs() < 1e-15 && up > 0.2 && up < 0.25,
+            "{up}"
+        );
+        // Linear acceleration: its root is the linear one.
+        let lin = BeadMotion {
+            linear_a: Some((3.0, -1.0)),
+            ..m
+        };
+        assert!((lin.velocity_maximum(0.0, 1.0).0 - 0.75).abs() < 1e-15);
+    }
+
+    #[test]
+    fn root_outside_a_bracket_returns_the_nearer_end() {
+        assert_eq!(falling_root(|t| (t - 2.0, 1.0), 0.0, 1.0), 0.0);
+        assert_eq!(falling_root(|t| (2.0 - t, -1.0), 0.0, 1.0), 1.0);
+    }
+}
