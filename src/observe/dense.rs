@@ -143,25 +143,16 @@ impl BeadMotion {
     /// Root of `sign (value - level)`, falling through zero in `[lo, hi]`.
     fn crossing(&self, order: u8, level: f64, sign: f64, lo: f64, hi: f64) -> f64 {
         let h = self.h;
-        if order == 0 {
-            falling_root(
-                |t| {
-                    let f = self.displacement(t) - level;
-                    (sign * f, sign * h * self.velocity(t))
-                },
-                lo,
-                hi,
-            )
-        } else {
-            falling_root(
-                |t| {
-                    let f = self.velocity(t) - level;
-                    (sign * f, sign * h * self.poly_acceleration(t))
-                },
-                lo,
-                hi,
-            )
-        }
+        let f = |t: f64| {
+            // The value and its derivative per unit theta.
+            let (y, dy) = if order == 0 {
+                (self.displacement(t), h * self.velocity(t))
+            } else {
+                (self.velocity(t), h * self.poly_acceleration(t))
+            };
+            (sign * (y - level), sign * dy)
+        };
+        falling_root(f, lo, hi)
     }
 }
 
