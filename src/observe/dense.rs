@@ -178,13 +178,18 @@ pub fn falling_root(f: impl Fn(f64) -> (f64, f64), lo: f64, hi: f64) -> f64 {
         } else {
             hi = t;
         }
-        let mut tn = if dt != 0.0 { t - ft / dt } else { f64::NAN };
-        if !(tn > lo && tn < hi) {
-            tn = 0.5 * (lo + hi);
+        let newton = if dt != 0.0 { t - ft / dt } else { f64::NAN };
+        // Converged: the Newton step is below a few ulp of theta (test before the bracket,
+        // which a step from the root itself may touch).
+        if (newton - t).abs() <= 4.0 * f64::EPSILON {
+            return t;
         }
-        if (tn - t).abs() <= 4.0 * f64::EPSILON * t.abs().max(f64::MIN_POSITIVE)
-            || hi - lo <= 4.0 * f64::EPSILON
-        {
+        let tn = if newton > lo && newton < hi {
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
+        if hi - lo <= 4.0 * f64::EPSILON {
             return tn;
         }
         t = tn;

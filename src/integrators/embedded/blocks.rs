@@ -217,9 +217,20 @@ fn scaled_square(e: f64, y0: f64, y1: f64, (atol, rtol): (f64, f64)) -> f64 {
 /// of `LANES`, so bead `j` lands in lane `j % LANES` as in one pass).
 #[inline(always)]
 fn add_in_lanes(acc: &mut [f64; LANES], sq: &[f64]) {
-    for (i, &q) in sq.iter().enumerate() {
-        acc[i % LANES] += q;
+    // Whole groups of `LANES` first: each lane still adds its squares in bead order (the
+    // same bits), but the compiler keeps the lanes in registers and adds a group in two
+    // vector adds; a loop over `i % LANES` ran as scalar adds through memory.
+    let mut groups = sq.chunks_exact(LANES);
+    let mut lanes = *acc;
+    for g in &mut groups {
+        for l in 0..LANES {
+            lanes[l] += g[l];
+        }
     }
+    for (l, &q) in groups.remainder().iter().enumerate() {
+        lanes[l] += q;
+    }
+    *acc = lanes;
 }
 
 /// `acc[j % LANES] += (e_j / (atol + rtol max(|y0_j|, |y1_j|)))^2` for `j < y0.len()`, with
