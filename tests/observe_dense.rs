@@ -119,9 +119,13 @@ fn run_pair(method: &str, mode: Mode) -> (RunOutput, u64) {
 
 /// Differences of one run's located events from another's: first-peak times, first-peak
 /// velocities, onsets (relative), release and closing times (relative to the run's length),
-/// largest overlaps and their times (relative), series samples (m/s); and the contact events
-/// whose counts differ, of the given `contacts` only.
-fn differences(a: &RunOutput, b: &RunOutput, contacts: &[usize]) -> ([f64; 6], Vec<String>) {
+/// largest overlaps and their times (relative), series samples (m/s); and, of the given
+/// `contacts` only, those whose counts of releases or closings differ (with what differs).
+fn differences(
+    a: &RunOutput,
+    b: &RunOutput,
+    contacts: &[usize],
+) -> ([f64; 6], Vec<(usize, String)>) {
     let mut d = [0.0f64; 6];
     let rel = |x: f64, y: f64| ((x - y) / y).abs();
     for j in 1..49 {
@@ -156,10 +160,9 @@ fn differences(a: &RunOutput, b: &RunOutput, contacts: &[usize]) -> ([f64; 6], V
         ] {
             let (x, y) = (upto(x), upto(y));
             if x.len() != y.len() {
-                counts.push(format!(
-                    "contact {c} {what} {} against {}",
-                    x.len(),
-                    y.len()
+                counts.push((
+                    c,
+                    format!("contact {c} {what} {} against {}", x.len(), y.len()),
                 ));
                 continue;
             }
@@ -238,15 +241,11 @@ fn pairs_observed_on_their_own_interpolant() {
         let (_, miscounted) = differences(&cubic, &reference, &CONTACTS);
         let fair: Vec<usize> = CONTACTS
             .into_iter()
-            .filter(|c| {
-                !miscounted
-                    .iter()
-                    .any(|m| m.starts_with(&format!("contact {c} ")))
-            })
+            .filter(|c| !miscounted.iter().any(|(m, _)| m == c))
             .collect();
         let (_, counts_new) = differences(&whole, &reference, &CONTACTS);
         let (new, _) = differences(&whole, &reference, &fair);
-        let (old, counts_old) = differences(&cubic, &reference, &fair);
+        let (old, _) = differences(&cubic, &reference, &fair);
         for (k, (n, o)) in new.iter().zip(&old).enumerate() {
             if n.is_nan() || *n > (2.0 * o).max(1e-9) {
                 failures.push(format!(
@@ -256,14 +255,13 @@ fn pairs_observed_on_their_own_interpolant() {
             }
         }
         if !counts_new.is_empty() {
-            failures.push(format!("{name}: contact events miscounted on the quintic {counts_new:?} (on the cubics {counts_old:?})"));
+            failures.push(format!("{name}: contact events miscounted on the quintic {counts_new:?} (on the cubics {miscounted:?})"));
         }
         println!("{name:15} sub-steps {sub_cut}; against the reference, quintic / cubics:");
         for k in 0..6 {
             println!("    {:24} {:.2e} / {:.2e}", WHAT[k], new[k], old[k]);
         }
         println!("    miscounted contact events: {counts_new:?} / {miscounted:?}; times of contacts {fair:?}");
-        let _ = counts_old;
     }
     assert!(pairs >= 3, "dopri5, dop853 and rkn64 are registered");
     assert!(failures.is_empty(), "{failures:#?}");

@@ -4,7 +4,7 @@
 //!
 //! Result file: `contacts.json`, the list of [`ContactHistory`].
 
-use super::{hermite, Observe, Observer, StepView};
+use super::{hermite, Observe, Observer, Quantity, StepView};
 use crate::chain::Chain;
 use crate::error::RunError;
 use crate::state::State;
@@ -102,13 +102,13 @@ impl Observer for Contacts {
             };
             if d0 > 0.0 && d1 <= 0.0 {
                 let th = match &dense {
-                    Some((m, lo, hi)) => m.falling_through(0, -rest, *lo, *hi),
+                    Some((m, lo, hi)) => m.falling_through(Quantity::Displacement, -rest, *lo, *hi),
                     None => hermite::falling_zero(d0, r0, d1, r1, hstep),
                 };
                 h.releases.push(time(th));
             } else if d0 <= 0.0 && d1 > 0.0 {
                 let th = match &dense {
-                    Some((m, lo, hi)) => m.rising_through(0, -rest, *lo, *hi),
+                    Some((m, lo, hi)) => m.rising_through(Quantity::Displacement, -rest, *lo, *hi),
                     None => hermite::falling_zero(-d0, -r0, -d1, -r1, hstep),
                 };
                 if !(d0 == 0.0 && h.closings.last() == Some(&view.prev.t)) {
@@ -118,7 +118,7 @@ impl Observer for Contacts {
             if r0 > 0.0 && r1 <= 0.0 {
                 let (th, dmax) = match &dense {
                     Some((m, lo, hi)) => {
-                        let th = m.falling_through(1, 0.0, *lo, *hi);
+                        let th = m.falling_through(Quantity::Velocity, 0.0, *lo, *hi);
                         (th, rest + m.displacement(th))
                     }
                     None => hermite::maximum(d0, r0, d1, r1, hstep),

@@ -24,6 +24,15 @@ pub trait DenseOutput {
     fn bead(&self, i: usize) -> BeadMotion;
 }
 
+/// What a [`BeadMotion`] crossing is of.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Quantity {
+    /// The displacement `x`.
+    Displacement,
+    /// The velocity `v`.
+    Velocity,
+}
+
 /// One bead's motion over one internal step (module docs).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BeadMotion {
@@ -128,27 +137,26 @@ impl BeadMotion {
         (th, self.velocity(th))
     }
 
-    /// Where in `[lo, hi]` (in `theta`) the displacement (`order` 0) or the velocity (1)
-    /// falls through `level`, given that it is above it at `lo` and not at `hi`.
-    pub fn falling_through(&self, order: u8, level: f64, lo: f64, hi: f64) -> f64 {
-        self.crossing(order, level, 1.0, lo, hi)
+    /// Where in `[lo, hi]` (in `theta`) `what` falls through `level`, given that it is above
+    /// it at `lo` and not at `hi`.
+    pub fn falling_through(&self, what: Quantity, level: f64, lo: f64, hi: f64) -> f64 {
+        self.crossing(what, level, 1.0, lo, hi)
     }
 
-    /// Where in `[lo, hi]` the displacement (`order` 0) or the velocity (1) rises through
-    /// `level`, given that it is below it at `lo` and not at `hi`.
-    pub fn rising_through(&self, order: u8, level: f64, lo: f64, hi: f64) -> f64 {
-        self.crossing(order, level, -1.0, lo, hi)
+    /// Where in `[lo, hi]` `what` rises through `level`, given that it is below it at `lo`
+    /// and not at `hi`.
+    pub fn rising_through(&self, what: Quantity, level: f64, lo: f64, hi: f64) -> f64 {
+        self.crossing(what, level, -1.0, lo, hi)
     }
 
     /// Root of `sign (value - level)`, falling through zero in `[lo, hi]`.
-    fn crossing(&self, order: u8, level: f64, sign: f64, lo: f64, hi: f64) -> f64 {
+    fn crossing(&self, what: Quantity, level: f64, sign: f64, lo: f64, hi: f64) -> f64 {
         let h = self.h;
         let f = |t: f64| {
             // The value and its derivative per unit theta.
-            let (y, dy) = if order == 0 {
-                (self.displacement(t), h * self.velocity(t))
-            } else {
-                (self.velocity(t), h * self.poly_acceleration(t))
+            let (y, dy) = match what {
+                Quantity::Displacement => (self.displacement(t), h * self.velocity(t)),
+                Quantity::Velocity => (self.velocity(t), h * self.poly_acceleration(t)),
             };
             (sign * (y - level), sign * dy)
         };
@@ -159,7 +167,8 @@ impl BeadMotion {
 /// Root in `[lo, hi]` of `f` (value and derivative) with `f(lo) > 0 >= f(hi)`: Newton's
 /// method kept inside the bracket (bisection where a Newton step would leave it), to a few
 /// ulp of `theta`. If the end values disagree with the bracket (rounding between the states
-/// handed out and the polynomial), the end nearer a root is returned.
+/// handed out and the polynomial), the end at which the sign already has changed is
+/// returned: `lo` when `f(lo) <= 0`, else `hi` when `f(hi) > 0`.
 pub fn falling_root(f: impl Fn(f64) -> (f64, f64), lo: f64, hi: f64) -> f64 {
     let ((flo, _), (fhi, _)) = (f(lo), f(hi));
     // A NaN end is not above zero either.
@@ -246,10 +255,10 @@ mod tests {
     fn falling_through_finds_the_level_crossing() {
         // v = 2 + 0.5 (2 theta - 5 theta^4) falls through 2 at theta^3 = 0.4.
         let m = sample();
-        let th = m.falling_through(1, 2.0, 0.5, 1.0);
+        let th = m.falling_through(Quantity::Velocity, 2.0, 0.5, 1.0);
         assert!((th - 0.4f64.cbrt()).abs() < 1e-15, "{th}");
         // Rising through 2.2 on the way up: 0.2 = theta - 2.5 theta^4 near 0.2.
-        let up = m.rising_through(1, 2.2, 0.0, 0.5);
+        let up = m.rising_through(Quantity::Velocity, 2.2, 0.0, 0.5);
         assert!(
             (m.velocity(up) - 2.2).abs() < 1e-15 && up > 0.2 && up < 0.25,
             "{up}"
@@ -263,7 +272,7 @@ mod tests {
     }
 
     #[test]
-    fn root_outside_a_bracket_returns_the_nearer_end() {
+    fn root_outside_a_bracket_returns_the_end_past_it() {
         assert_eq!(falling_root(|t| (t - 2.0, 1.0), 0.0, 1.0), 0.0);
         assert_eq!(falling_root(|t| (2.0 - t, -1.0), 0.0, 1.0), 1.0);
     }

@@ -25,7 +25,7 @@ pub mod series;
 
 /// Kept so observer code can keep writing `hermite::`; the module lives in `numerics`.
 pub use crate::numerics::hermite;
-pub use dense::{BeadMotion, DenseOutput};
+pub use dense::{BeadMotion, DenseOutput, Quantity};
 
 use crate::chain::Chain;
 use crate::error::RunError;

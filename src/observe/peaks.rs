@@ -17,7 +17,7 @@
 //!
 //! Result file: `peaks.csv`, one [`PeakRow`] per bead.
 
-use super::{hermite, Observer, StepView};
+use super::{hermite, Observer, Quantity, StepView};
 use crate::chain::Chain;
 use crate::error::RunError;
 use crate::state::State;
@@ -112,7 +112,7 @@ pub fn maximum_of(view: &StepView, i: usize) -> Peak {
 pub fn rise_through(view: &StepView, i: usize, thr: f64) -> f64 {
     let (p, c) = (view.prev, view.cur);
     match view.motion(i) {
-        Some((m, lo, hi)) => m.t0 + m.rising_through(1, thr, lo, hi) * m.h,
+        Some((m, lo, hi)) => m.t0 + m.rising_through(Quantity::Velocity, thr, lo, hi) * m.h,
         None => p.t + view.h() * (thr - p.v[i]) / (c.v[i] - p.v[i]),
     }
 }
