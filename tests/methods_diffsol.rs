@@ -2,7 +2,7 @@
 //! counters and agreement with velocity Verlet.
 
 use granchain::chain::{Chain, ChainBuilder, Material};
-use granchain::integrators::diffsol_adapter::{self, DiffsolIntegrator, Solver};
+use granchain::integrators::diffsol_adapter::{DiffsolIntegrator, Solver};
 use granchain::integrators::{self, Counters, Integrator, Settings};
 use granchain::run::{run, Observe, RunOutput, Stop};
 use granchain::state::State;
@@ -208,8 +208,10 @@ fn momentum_is_conserved_to_round_off() {
 /// The counters against diffsol's own statistics, and the identities that the methods' structure
 /// fixes:
 /// - every counter is diffsol's (steps, error-test + Newton failures, Jacobians, setups) or
-///   diffsol's right-hand-side calls plus the adapter's one evaluation per sub-step (the driver
-///   stops once the peak has passed, possibly before the last step's sub-steps are used up);
+///   diffsol's right-hand-side calls plus the adapter's one evaluation per step handed out:
+///   one per accepted step, since the built-in observers read the adapter's interpolant and
+///   the steps are handed whole (`default_substeps` per step when an observer does not:
+///   tests/observe_dense.rs);
 /// - implicit methods: each Newton iteration is one rhs call, plus 2 for the initial step-size
 ///   estimate, so rhs calls = Newton iterations + 2; each Jacobian is built from 3 products
 ///   with the 3 colours of the tridiagonal pattern, plus one probe product at the start, so
@@ -226,7 +228,6 @@ fn statistics_identities() {
         let c = out.stats.counters;
         let s = i.solver_stats();
         println!("{name}: {c:?}\n  {s:?}");
-        let sub = u64::from(diffsol_adapter::default_substeps(solver));
         assert!(c.steps > 0 && c.force_evaluations > 0, "{name}");
         assert_eq!(c.steps, s.steps, "{name}");
         assert_eq!(
@@ -234,12 +235,8 @@ fn statistics_identities() {
             s.error_test_failures + s.newton_failures,
             "{name}"
         );
-        // One evaluation per sub-step; the run may stop inside the sub-steps of its last step.
-        let own = i.own_evaluations();
-        assert!(
-            own <= sub * c.steps && own > sub * (c.steps - 1),
-            "{name}: {own} sub-steps"
-        );
+        // One evaluation per step, each handed whole.
+        assert_eq!(i.own_evaluations(), c.steps, "{name}: adapter evaluations");
         assert_eq!(
             c.force_evaluations,
             s.rhs_calls + i.own_evaluations(),

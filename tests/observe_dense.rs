@@ -2,7 +2,8 @@
 //! the pairs hand their steps whole (no sub-steps); the events the observers locate (first
 //! peaks, onsets, contact releases and closings, largest overlaps, series samples) are those
 //! of the step's quintic Hermite; with one observer that does not read it, the sub-steps come
-//! back and the events stay the same.
+//! back and the events stay the same. The diffsol solvers offer an interpolant drawn through
+//! their steps' ends and hand their steps whole too.
 
 mod common;
 
@@ -10,6 +11,7 @@ use common::*;
 use granchain::chain::Chain;
 use granchain::config::Config;
 use granchain::error::RunError;
+use granchain::integrators::diffsol_adapter::{self, DiffsolIntegrator, Solver};
 use granchain::integrators::embedded::{Embedded, Options};
 use granchain::integrators::{Counters, Integrator, MethodInfo, Scheme, METHODS};
 use granchain::observe::{Observer, Observers, StepView};
@@ -264,5 +266,81 @@ fn pairs_observed_on_their_own_interpolant() {
         println!("    miscounted contact events: {counts_new:?} / {miscounted:?}; times of contacts {fair:?}");
     }
     assert!(pairs >= 3, "dopri5, dop853 and rkn64 are registered");
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// A diffsol solver at rtol 1e-9 with the built-in observers (`dense`: they read the
+/// interpolant through the step's ends) or with one more that does not (the solver's default
+/// sub-steps, the observers' cubics); with the adapter's own force evaluations and the
+/// accepted steps.
+fn run_diffsol(solver: Solver, dense: bool) -> (RunOutput, u64, u64) {
+    let r = config("tsit45", 1e-8, 1e-9).resolve().unwrap();
+    let mut m = DiffsolIntegrator::new(solver, &r.settings);
+    let s0 = State::at_rest_with_velocities(&r.chain, r.velocities.clone());
+    let mut observers = Observers::new(&r.chain, &r.observe);
+    if !dense {
+        observers.push(Box::new(OwnInterpolation));
+    }
+    let out = run_with_observers(&r.chain, s0, &mut m, r.stop, observers, None).unwrap();
+    let steps = out.stats.counters.steps;
+    (out, m.own_evaluations(), steps)
+}
+
+/// The diffsol solvers offer an interpolant drawn through the ends of each internal step
+/// (Tsit45 the quintic Hermite through `x`, `v`, `a` at both, good to `h^6` on its long
+/// steps; the implicit solvers the cubic of `v` through `v`, `a`) and hand their steps whole
+/// when every observer reads it. Against velocity Verlet at dt 2e-9 s:
+///
+/// - one force evaluation of the adapter's per step (for the end's `a`), against
+///   `default_substeps` per step when an observer does not read the interpolant;
+/// - the events on the interpolant at least as accurate as the cubics' on the sub-steps
+///   (within twice their error, or within 1e-9 where theirs is smaller), and no contact
+///   miscounted against the reference that the sub-steps count right.
+#[test]
+fn diffsol_observed_on_an_interpolant_of_their_steps() {
+    let reference = run_config(&config("velocity-verlet", 2e-9, 1e-9));
+    let mut failures = vec![];
+    for (solver, name) in [
+        (Solver::Tsit45, "tsit45"),
+        (Solver::Bdf, "bdf"),
+        (Solver::TrBdf2, "tr-bdf2"),
+        (Solver::Esdirk34, "esdirk34"),
+    ] {
+        let (whole, own_whole, steps_whole) = run_diffsol(solver, true);
+        let (cut, own_cut, steps_cut) = run_diffsol(solver, false);
+        let m = u64::from(diffsol_adapter::default_substeps(solver));
+        // The driver stops once the peak has passed, possibly inside the last step's sub-steps.
+        if own_whole != steps_whole || own_cut > m * steps_cut || own_cut <= m * (steps_cut - 1) {
+            failures.push(format!(
+                "{name}: adapter evaluations {own_whole} for {steps_whole} steps whole, {own_cut} for {steps_cut} steps cut ({m} sub-steps)"
+            ));
+        }
+        let (_, miscounted) = differences(&cut, &reference, &CONTACTS);
+        let fair: Vec<usize> = CONTACTS
+            .into_iter()
+            .filter(|c| !miscounted.iter().any(|(m, _)| m == c))
+            .collect();
+        let (_, counts_new) = differences(&whole, &reference, &CONTACTS);
+        let (new, _) = differences(&whole, &reference, &fair);
+        let (old, _) = differences(&cut, &reference, &fair);
+        for (k, (n, o)) in new.iter().zip(&old).enumerate() {
+            if n.is_nan() || *n > (2.0 * o).max(1e-9) {
+                failures.push(format!(
+                    "{name}: {} off by {n:.2e} on the interpolant, {o:.2e} on the cubics",
+                    WHAT[k]
+                ));
+            }
+        }
+        // A solver may miscount by its own error (esdirk34 on contact 21 at rtol 1e-9, both
+        // ways); the interpolant must not add a miscount.
+        if counts_new.iter().any(|c| !miscounted.contains(c)) {
+            failures.push(format!("{name}: contact events miscounted on the interpolant {counts_new:?} (on the cubics {miscounted:?})"));
+        }
+        println!("{name:8} {m} sub-steps, adapter evaluations {own_whole} / {own_cut}; against the reference, interpolant / cubics:");
+        for k in 0..6 {
+            println!("    {:24} {:.2e} / {:.2e}", WHAT[k], new[k], old[k]);
+        }
+        println!("    miscounted contact events: {counts_new:?} / {miscounted:?}");
+    }
     assert!(failures.is_empty(), "{failures:#?}");
 }

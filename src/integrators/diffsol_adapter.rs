@@ -39,14 +39,24 @@
 //! # Steps and dense output
 //!
 //! Each internal step of the solver (`OdeSolverMethod::step`, with the stop time set to
-//! `t_max` so that the last step lands on it) is handed to the driver as `m` equal sub-steps
-//! ([`default_substeps`]): the last ends at the solver's state, the others at the solver's
-//! dense output (`interpolate`), and at every end `a = accelerations(x)` is evaluated (one
-//! force evaluation per sub-step, counted). The observers then interpolate each sub-step with
-//! their cubic Hermite polynomials on `(v, a)` exactly as for the fixed-step methods. Whether
-//! the cubic is accurate enough over the solvers' long steps was measured, see
-//! [`default_substeps`]: it is for BDF and the ESDIRKs (m = 1), not for Tsit45 (m = 4).
-//! `Counters::steps` counts the solver's accepted steps, not sub-steps.
+//! `t_max` so that the last step lands on it) ends at the solver's state, where
+//! `a = accelerations(x)` is evaluated (one force evaluation, counted).
+//!
+//! When every observer reads a method's interpolant (the built-in ones do;
+//! [`Integrator::set_dense_observers`]), the step is handed whole and its interpolant drawn
+//! through its two ends is [`Integrator::dense_output`]: for Tsit45 the quintic Hermite
+//! through `x`, `v`, `a`, for the implicit solvers the cubic of `v` through `v`, `a` (their
+//! short steps' `x` and `v` agree only to the solver's error, which the quintic would divide
+//! by `h^2`; docs/numerics.md, diffsol adapter).
+//!
+//! Otherwise the step is handed as `m` equal sub-steps ([`default_substeps`]), the inner ends
+//! from the solver's dense output (`interpolate`), each with its own counted evaluation of
+//! `a`, and the observers interpolate each sub-step with their cubic Hermite polynomials on
+//! `(v, a)` exactly as for the fixed-step methods. Whether the cubic is accurate enough over
+//! the solvers' long steps was measured, see [`default_substeps`]: it is for BDF and the
+//! ESDIRKs (m = 1), not for Tsit45 (m = 4). [`DiffsolIntegrator::with_substeps`] fixes `m`
+//! whatever the observers read. `Counters::steps` counts the solver's accepted steps, not
+//! sub-steps.
 //!
 //! # Counters
 //!
@@ -56,9 +66,9 @@
 //!   step);
 //! - `force_evaluations`: diffsol's right-hand-side calls (every one evaluates the forces,
 //!   including the initial step-size estimate and Newton iterations of rejected attempts) plus
-//!   the one evaluation per sub-step made here for the observers. Jacobian-vector products
-//!   (`jacobian_mul`, one per colour of a Jacobian evaluation plus the sparsity probe) are not
-//!   force evaluations and are not counted;
+//!   the one evaluation per step or sub-step handed out, made here for the observers.
+//!   Jacobian-vector products (`jacobian_mul`, one per colour of a Jacobian evaluation plus
+//!   the sparsity probe) are not force evaluations and are not counted;
 //! - `jacobian_evaluations`: diffsol's `number_of_matrix_evals` of the right-hand side;
 //! - `lu_factorisations`: diffsol's `number_of_linear_solver_setups` (each setup
 //!   refactorises the Newton matrix `I - h gamma J`).
@@ -79,6 +89,7 @@ pub use super::scales::{tolerances, CollisionScales};
 use super::{Counters, Integrator, MethodEntry, MethodInfo, Scheme, Settings, StepControl};
 use crate::chain::Chain;
 use crate::error::RunError;
+use crate::observe::{BeadMotion, DenseOutput};
 use crate::state::State;
 use diffsol::{
     DiffsolError, FaerSparseLU, FaerSparseMat, FaerVec, OdeBuilder, OdeEquations, OdeSolverMethod,
@@ -366,8 +377,20 @@ pub struct DiffsolIntegrator {
     counted: SolverStats,
     /// Force evaluations made here for the observers.
     own_evaluations: u64,
-    /// Sub-steps per internal step handed to the observers (1: the step itself).
+    /// Sub-steps per internal step handed to the observers when some observer needs them (1:
+    /// the step itself).
     substeps: u32,
+    /// `substeps` was chosen by the caller ([`DiffsolIntegrator::with_substeps`]): keep it even
+    /// when every observer reads the interpolant.
+    explicit_substeps: bool,
+    /// Sub-steps per internal step in this run: `substeps`, or 1 in `dense` mode.
+    handed: u32,
+    /// Every observer reads the interpolant ([`Integrator::set_dense_observers`]) and the
+    /// sub-step count is not explicit: each internal step is handed whole, with the
+    /// interpolant through its ends as [`Integrator::dense_output`].
+    dense: bool,
+    /// The two ends of the internal step last handed whole (`dense` mode).
+    ends: StepEnds,
     /// Sub-step of the current internal step returned last (`substeps`: the step is done).
     sub: u32,
     /// Start and end time of the current internal step.
@@ -379,12 +402,20 @@ pub struct DiffsolIntegrator {
 impl DiffsolIntegrator {
     /// A `solver` integrator with the tolerances of `settings` and the solver's default number of observer sub-steps.
     pub fn new(solver: Solver, settings: &Settings) -> Self {
-        Self::with_substeps(solver, settings, default_substeps(solver))
+        Self::chosen(solver, settings, default_substeps(solver))
     }
 
     /// Hand each internal step to the observers as `substeps` equal sub-steps, with the states
-    /// inside taken from the solver's dense output (`substeps >= 1`).
+    /// inside taken from the solver's dense output (`substeps >= 1`), whatever the observers
+    /// read.
     pub fn with_substeps(solver: Solver, settings: &Settings, substeps: u32) -> Self {
+        DiffsolIntegrator {
+            explicit_substeps: true,
+            ..Self::chosen(solver, settings, substeps)
+        }
+    }
+
+    fn chosen(solver: Solver, settings: &Settings, substeps: u32) -> Self {
         DiffsolIntegrator {
             solver,
             settings: *settings,
@@ -393,6 +424,10 @@ impl DiffsolIntegrator {
             counted: SolverStats::default(),
             own_evaluations: 0,
             substeps: substeps.max(1),
+            explicit_substeps: false,
+            handed: substeps.max(1),
+            dense: false,
+            ends: StepEnds::default(),
             sub: substeps.max(1),
             span: (0.0, 0.0),
             ybuf: None,
@@ -423,7 +458,8 @@ impl DiffsolIntegrator {
             .map_or_else(SolverStats::default, |d| d.stats())
     }
 
-    /// Force evaluations this adapter made itself (one per sub-step, for `next.a`).
+    /// Force evaluations this adapter made itself (one per step or sub-step handed out, for
+    /// `next.a`).
     pub fn own_evaluations(&self) -> u64 {
         self.own_evaluations
     }
@@ -445,9 +481,78 @@ impl DiffsolIntegrator {
     }
 }
 
+/// `x`, `v` and `a` of every bead at one end of a step.
+#[derive(Default)]
+struct Ends {
+    x: Vec<f64>,
+    v: Vec<f64>,
+    a: Vec<f64>,
+}
+
+impl Ends {
+    fn copy_from(&mut self, s: &State) {
+        self.x.copy_from_slice(&s.x);
+        self.v.copy_from_slice(&s.v);
+        self.a.copy_from_slice(&s.a);
+    }
+}
+
+/// The ends of the internal step handed whole, through which its interpolant is drawn
+/// (module docs). diffsol's own interpolant is not in a form the observers can take bead by
+/// bead, and for Tsit45 it is of lower order than the step (4 against 5), where the quintic
+/// through `x, v, a` at both ends is good to `h^6`.
+#[derive(Default)]
+struct StepEnds {
+    t0: f64,
+    h: f64,
+    start: Ends,
+    end: Ends,
+    /// Beads slower than this at both ends get a linear `a`, as in the embedded pairs
+    /// (`atol_v` of [`tolerances`]).
+    slow_v: f64,
+}
+
+impl StepEnds {
+    fn prepare(&mut self, chain: &Chain, state: &State, settings: &Settings) {
+        let n = chain.len();
+        for e in [&mut self.start, &mut self.end] {
+            for row in [&mut e.x, &mut e.v, &mut e.a] {
+                row.clear();
+                row.resize(n, 0.0);
+            }
+        }
+        self.slow_v = tolerances(chain, state, settings).1;
+    }
+}
+
+impl DenseOutput for DiffsolIntegrator {
+    fn bead(&self, i: usize) -> BeadMotion {
+        let e = &self.ends;
+        let (s, f) = (&e.start, &e.end);
+        let slow = s.v[i].abs() + f.v[i].abs() < e.slow_v;
+        let start = [s.x[i], s.v[i], s.a[i]];
+        if self.solver == Solver::Tsit45 {
+            BeadMotion::hermite(e.t0, e.h, start, [f.x[i], f.v[i], f.a[i]], slow)
+        } else {
+            BeadMotion::velocity_cubic(e.t0, e.h, start, [f.v[i], f.a[i]], slow)
+        }
+    }
+}
+
 impl Integrator for DiffsolIntegrator {
     fn info(&self) -> &'static MethodInfo {
         self.entry().registered()
+    }
+
+    fn set_dense_observers(&mut self, all: bool) {
+        self.dense = all && !self.explicit_substeps;
+        if self.dense {
+            (self.handed, self.sub) = (1, 1);
+        }
+    }
+
+    fn dense_output(&self) -> Option<&dyn DenseOutput> {
+        self.dense.then_some(self as &dyn DenseOutput)
     }
 
     fn start(&mut self, chain: &Chain, state: &State) -> Result<(), RunError> {
@@ -455,7 +560,9 @@ impl Integrator for DiffsolIntegrator {
         self.t_stop = None;
         self.counted = SolverStats::default();
         self.own_evaluations = 0;
-        self.sub = self.substeps;
+        (self.handed, self.dense) = (self.substeps, false);
+        self.sub = self.handed;
+        self.ends.prepare(chain, state, &self.settings);
         self.ybuf = Some(<FaerVec<f64> as diffsol::Vector>::zeros(
             2 * chain.len(),
             Default::default(),
@@ -478,14 +585,14 @@ impl Integrator for DiffsolIntegrator {
             self.start(chain, cur)?;
         }
         let n = chain.len();
-        if self.sub < self.substeps {
+        if self.sub < self.handed {
             // A sub-step inside the current internal step, from the solver's dense output.
             self.sub += 1;
             let (t0, t1) = self.span;
-            let t = t0 + (t1 - t0) * f64::from(self.sub) / f64::from(self.substeps);
+            let t = t0 + (t1 - t0) * f64::from(self.sub) / f64::from(self.handed);
             let d = self.driver.as_ref().expect("started");
             let y = self.ybuf.as_mut().expect("started");
-            if self.sub < self.substeps {
+            if self.sub < self.handed {
                 if let Err(e) = d.interpolate(t, y) {
                     return Err(self.error(t, e));
                 }
@@ -502,6 +609,10 @@ impl Integrator for DiffsolIntegrator {
             chain.accelerations_xv(&next.x, &next.v, &mut next.a);
             self.own_evaluations += 1;
             counters.force_evaluations += 1;
+            if self.dense {
+                self.ends.end.copy_from(next);
+                self.ends.h = t1 - t0;
+            }
             return Ok(());
         }
         let d = self.driver.as_mut().expect("started above");
@@ -512,6 +623,11 @@ impl Integrator for DiffsolIntegrator {
             self.t_stop = Some(t_max);
         }
         let t_start = d.t();
+        if self.dense {
+            // The step starts where the last one handed out ended: the driver's `cur`.
+            self.ends.start.copy_from(cur);
+            self.ends.t0 = t_start;
+        }
         if let Err(e) = d.step() {
             return Err(self.error(cur.t, e));
         }
@@ -531,7 +647,8 @@ impl Integrator for DiffsolIntegrator {
     }
 }
 
-/// Sub-steps per internal step handed to the observers by default.
+/// Sub-steps per internal step handed to the observers when some observer does not read the
+/// adapter's interpolant (module docs).
 ///
 /// Measured on the paper chain (gamma 0.5, N = 100, first-peak times of beads 2..50, largest
 /// absolute error against velocity Verlet at dt = 2e-9 s, whose own error is ~3e-13 s), for

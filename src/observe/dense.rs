@@ -17,6 +17,17 @@
 //! `g` exactly zero, so its `a` is exactly zero and its `x` exact, with no `1/h` amplifying
 //! the rounding of `x1 - x0`.
 
+/// Power-basis coefficients of `theta^2 .. theta^5` of the quintic Hermite basis functions
+/// of `h^2 a0`, `x1`, `h v1` and `h^2 a1` (the basis of values and first and second
+/// derivatives at both ends of `[0, 1]`; the functions of `x0` and `h v0` have no terms there
+/// once the interpolant is written as `x0 + theta h v0 + h^2 (...)`).
+pub(crate) const QUINTIC_POWERS: [[f64; 4]; 4] = [
+    [0.5, -1.5, 1.5, -0.5],
+    [0.0, 10.0, -15.0, 6.0],
+    [0.0, -4.0, 7.0, -3.0],
+    [0.0, 0.5, -1.0, 0.5],
+];
+
 /// A method's interpolant of the internal step that contains the step last handed to the
 /// observers.
 pub trait DenseOutput {
@@ -62,6 +73,56 @@ impl BeadMotion {
             v0: 0.0,
             g: [0.0; 4],
             linear_a: None,
+        }
+    }
+
+    /// The quintic Hermite of a step from its two ends, for a method without an interpolant
+    /// of its own in stage form: displacement, velocity and acceleration at `t0` and at
+    /// `t0 + h`. `x1 - x0 - h v0` is divided by `h^2` here, so a bead in free flight (no
+    /// acceleration at either end, the same velocity) is taken as exactly that, `g = 0`,
+    /// rather than handed the rounding of the difference as an acceleration. Where `slow`,
+    /// `a` is interpolated linearly between the ends ([`BeadMotion::linear_a`]).
+    pub fn hermite(t0: f64, h: f64, start: [f64; 3], end: [f64; 3], slow: bool) -> Self {
+        let ([x0, v0, a0], [x1, v1, a1]) = (start, end);
+        let free = a0 == 0.0 && a1 == 0.0 && v0 == v1;
+        let g = if free || h <= 0.0 {
+            [0.0; 4]
+        } else {
+            let d = (x1 - x0 - h * v0) / (h * h);
+            let e = (v1 - v0) / h;
+            let [q2, q3, q4, q5] = QUINTIC_POWERS;
+            std::array::from_fn(|p| q2[p] * a0 + q3[p] * d + q4[p] * e + q5[p] * a1)
+        };
+        BeadMotion {
+            t0,
+            h,
+            x0,
+            v0,
+            g,
+            linear_a: slow.then_some((a0, a1)),
+        }
+    }
+
+    /// The cubic Hermite of the velocity through `(v, a)` at both ends of a step, with the
+    /// displacement its integral from `x0` (a quartic): for a method whose displacements and
+    /// velocities are not consistent to within `h^2 a` of each other (a low-order implicit
+    /// method on short steps), where the quintic through `x1` would turn that difference into
+    /// an acceleration of order `error / h^2`. Exact in free flight.
+    pub fn velocity_cubic(t0: f64, h: f64, start: [f64; 3], end: [f64; 2], slow: bool) -> Self {
+        let ([x0, v0, a0], [v1, a1]) = (start, end);
+        let e = if h > 0.0 { (v1 - v0) / h } else { 0.0 };
+        BeadMotion {
+            t0,
+            h,
+            x0,
+            v0,
+            g: [
+                0.5 * a0,
+                e - (2.0 * a0 + a1) / 3.0,
+                0.25 * (a0 + a1 - 2.0 * e),
+                0.0,
+            ],
+            linear_a: slow.then_some((a0, a1)),
         }
     }
 

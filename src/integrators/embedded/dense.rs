@@ -3,6 +3,7 @@
 
 use super::blocks::{dense_blocked, midpoint_sumsq, LANES, MAX_STAGES};
 use super::{Embedded, NystromPair};
+use crate::observe::dense::QUINTIC_POWERS;
 use crate::observe::{BeadMotion, DenseOutput};
 
 /// The quintic Hermite of a step at `theta`, written as a combination of the stage
@@ -55,16 +56,6 @@ pub(super) fn dense_point(
         )
     );
 }
-
-/// Power-basis coefficients of `theta^2 .. theta^5` of the quintic Hermite basis functions
-/// of `h^2 a0`, `x1`, `h v1` and `h^2 a1` ([`quintic_basis`] entries 2 to 5; the other two
-/// have no terms there once `x1` and `v1` are written over the stages).
-const QUINTIC_POWERS: [[f64; 4]; 4] = [
-    [0.5, -1.5, 1.5, -0.5],
-    [0.0, 10.0, -15.0, 6.0],
-    [0.0, -4.0, 7.0, -3.0],
-    [0.0, 0.5, -1.0, 0.5],
-];
 
 /// Weights of each stage acceleration in the coefficients `g2 .. g5` of the step's quintic
 /// ([`BeadMotion`]): `g_p = sum_k w_kp F_k`, the stage form of [`dense_point`] in powers of
