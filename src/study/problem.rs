@@ -140,19 +140,35 @@ pub struct Measurement {
     pub counters: Counters,
     /// Wall-clock time of the run, s.
     pub wall_seconds: f64,
-    /// CPU time of the thread that ran it (Linux `/proc/thread-self/schedstat`), s; the wall
-    /// time where that is not available. Unlike wall time it does not grow when other
-    /// processes share the cores.
+    /// CPU time of the thread that ran it ([`thread_cpu_seconds`]), s; the wall time where
+    /// that is not available. Unlike wall time it does not grow when other processes share the
+    /// cores.
     pub cpu_seconds: f64,
     /// What the run produced that the study compares.
     pub observed: Observed,
 }
 
-/// CPU time consumed by the calling thread so far, s.
+/// CPU time consumed by the calling thread so far, s (`clock_gettime` of
+/// `CLOCK_THREAD_CPUTIME_ID`; `None` where there is no such clock).
+///
+/// Not `/proc/thread-self/schedstat`: for a thread that reads its own, the kernel reports the
+/// run time accounted at the last scheduler tick or switch, so a run shorter than a few ticks
+/// (4 ms at 250 Hz) measured 0, 4 or 8 ms. The clock adds the time since then.
+#[cfg(unix)]
 pub fn thread_cpu_seconds() -> Option<f64> {
-    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    let ns: f64 = s.split_whitespace().next()?.parse().ok()?;
-    (ns > 0.0).then_some(ns * 1e-9)
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid, writable timespec; the call writes only into it.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    (rc == 0).then_some(ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9)
+}
+
+/// CPU time consumed by the calling thread so far, s: not measured on this platform.
+#[cfg(not(unix))]
+pub fn thread_cpu_seconds() -> Option<f64> {
+    None
 }
 
 /// Run `setting` on `problem` to `problem.end_time`.
@@ -229,5 +245,28 @@ pub fn truncate(chain: &Chain, n: usize) -> Chain {
             coefficient: d.coefficient[..n - 1].to_vec(),
             ..d.clone()
         }),
+    }
+}
+
+#[cfg(all(test, unix))]
+mod tests {
+    /// The clock resolves runs far shorter than a scheduler tick (4 ms at 250 Hz), where the
+    /// schedstat counter it replaced advanced by 0 or by a whole tick, and a thread's CPU time
+    /// never runs ahead of the wall clock.
+    #[test]
+    fn thread_cpu_time_resolves_short_runs() {
+        for _ in 0..20 {
+            let c0 = super::thread_cpu_seconds().expect("a thread CPU clock on unix");
+            let w0 = std::time::Instant::now();
+            while w0.elapsed().as_secs_f64() < 2e-4 {
+                std::hint::spin_loop();
+            }
+            let dc = super::thread_cpu_seconds().unwrap() - c0;
+            let dw = w0.elapsed().as_secs_f64();
+            assert!(
+                dc > 0.0 && dc <= dw + 1e-5,
+                "CPU {dc:.3e} s over a spin of {dw:.3e} s wall"
+            );
+        }
     }
 }
