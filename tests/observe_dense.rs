@@ -185,6 +185,68 @@ fn differences(
     (d, counts)
 }
 
+/// A run whose events are located on the method's interpolant (`whole`) and one on the
+/// cubics over sub-steps (`cut`), each against the reference.
+struct Against {
+    /// Errors of each kind of event (`WHAT`) on the interpolant and on the cubics, over the
+    /// contacts the cubics count right.
+    new: [f64; 6],
+    old: [f64; 6],
+    /// Contacts whose releases or closings are miscounted on the interpolant, on the cubics.
+    counts_new: Vec<(usize, String)>,
+    miscounted: Vec<(usize, String)>,
+}
+
+impl Against {
+    fn print(&self) {
+        for k in 0..6 {
+            println!(
+                "    {:24} {:.2e} / {:.2e}",
+                WHAT[k], self.new[k], self.old[k]
+            );
+        }
+        println!(
+            "    miscounted contact events: {:?} / {:?}",
+            self.counts_new, self.miscounted
+        );
+    }
+}
+
+/// [`Against`] for `whole` and `cut`; a failure for every kind of event whose error on the
+/// interpolant is more than twice the cubics' (or 1e-9 where theirs is smaller: rounding and
+/// the reference's own error). Event times are compared where the cubics found the
+/// reference's events too.
+fn against_reference(
+    name: &str,
+    whole: &RunOutput,
+    cut: &RunOutput,
+    reference: &RunOutput,
+    failures: &mut Vec<String>,
+) -> Against {
+    let (_, miscounted) = differences(cut, reference, &CONTACTS);
+    let fair: Vec<usize> = CONTACTS
+        .into_iter()
+        .filter(|c| !miscounted.iter().any(|(m, _)| m == c))
+        .collect();
+    let (_, counts_new) = differences(whole, reference, &CONTACTS);
+    let (new, _) = differences(whole, reference, &fair);
+    let (old, _) = differences(cut, reference, &fair);
+    for (k, (n, o)) in new.iter().zip(&old).enumerate() {
+        if n.is_nan() || *n > (2.0 * o).max(1e-9) {
+            failures.push(format!(
+                "{name}: {} off by {n:.2e} on the interpolant, {o:.2e} on the cubics",
+                WHAT[k]
+            ));
+        }
+    }
+    Against {
+        new,
+        old,
+        counts_new,
+        miscounted,
+    }
+}
+
 const WHAT: [&str; 6] = [
     "first-peak times",
     "first-peak velocities",
@@ -239,31 +301,15 @@ fn pairs_observed_on_their_own_interpolant() {
                 ));
             }
         }
-        // Event times compared where the cubics found the reference's events too.
-        let (_, miscounted) = differences(&cubic, &reference, &CONTACTS);
-        let fair: Vec<usize> = CONTACTS
-            .into_iter()
-            .filter(|c| !miscounted.iter().any(|(m, _)| m == c))
-            .collect();
-        let (_, counts_new) = differences(&whole, &reference, &CONTACTS);
-        let (new, _) = differences(&whole, &reference, &fair);
-        let (old, _) = differences(&cubic, &reference, &fair);
-        for (k, (n, o)) in new.iter().zip(&old).enumerate() {
-            if n.is_nan() || *n > (2.0 * o).max(1e-9) {
-                failures.push(format!(
-                    "{name}: {} off by {n:.2e} on the quintic, {o:.2e} on the cubics",
-                    WHAT[k]
-                ));
-            }
-        }
-        if !counts_new.is_empty() {
-            failures.push(format!("{name}: contact events miscounted on the quintic {counts_new:?} (on the cubics {miscounted:?})"));
+        let a = against_reference(name, &whole, &cubic, &reference, &mut failures);
+        if !a.counts_new.is_empty() {
+            failures.push(format!(
+                "{name}: contact events miscounted on the quintic {:?} (on the cubics {:?})",
+                a.counts_new, a.miscounted
+            ));
         }
         println!("{name:15} sub-steps {sub_cut}; against the reference, quintic / cubics:");
-        for k in 0..6 {
-            println!("    {:24} {:.2e} / {:.2e}", WHAT[k], new[k], old[k]);
-        }
-        println!("    miscounted contact events: {counts_new:?} / {miscounted:?}; times of contacts {fair:?}");
+        a.print();
     }
     assert!(pairs >= 3, "dopri5, dop853 and rkn64 are registered");
     assert!(failures.is_empty(), "{failures:#?}");
@@ -315,32 +361,17 @@ fn diffsol_observed_on_an_interpolant_of_their_steps() {
                 "{name}: adapter evaluations {own_whole} for {steps_whole} steps whole, {own_cut} for {steps_cut} steps cut ({m} sub-steps)"
             ));
         }
-        let (_, miscounted) = differences(&cut, &reference, &CONTACTS);
-        let fair: Vec<usize> = CONTACTS
-            .into_iter()
-            .filter(|c| !miscounted.iter().any(|(m, _)| m == c))
-            .collect();
-        let (_, counts_new) = differences(&whole, &reference, &CONTACTS);
-        let (new, _) = differences(&whole, &reference, &fair);
-        let (old, _) = differences(&cut, &reference, &fair);
-        for (k, (n, o)) in new.iter().zip(&old).enumerate() {
-            if n.is_nan() || *n > (2.0 * o).max(1e-9) {
-                failures.push(format!(
-                    "{name}: {} off by {n:.2e} on the interpolant, {o:.2e} on the cubics",
-                    WHAT[k]
-                ));
-            }
-        }
+        let a = against_reference(name, &whole, &cut, &reference, &mut failures);
         // A solver may miscount by its own error (esdirk34 on contact 21 at rtol 1e-9, both
         // ways); the interpolant must not add a miscount.
-        if counts_new.iter().any(|c| !miscounted.contains(c)) {
-            failures.push(format!("{name}: contact events miscounted on the interpolant {counts_new:?} (on the cubics {miscounted:?})"));
+        if a.counts_new.iter().any(|c| !a.miscounted.contains(c)) {
+            failures.push(format!(
+                "{name}: contact events miscounted on the interpolant {:?} (on the cubics {:?})",
+                a.counts_new, a.miscounted
+            ));
         }
         println!("{name:8} {m} sub-steps, adapter evaluations {own_whole} / {own_cut}; against the reference, interpolant / cubics:");
-        for k in 0..6 {
-            println!("    {:24} {:.2e} / {:.2e}", WHAT[k], new[k], old[k]);
-        }
-        println!("    miscounted contact events: {counts_new:?} / {miscounted:?}");
+        a.print();
     }
     assert!(failures.is_empty(), "{failures:#?}");
 }
