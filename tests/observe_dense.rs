@@ -199,11 +199,8 @@ struct Against {
 
 impl Against {
     fn print(&self) {
-        for k in 0..6 {
-            println!(
-                "    {:24} {:.2e} / {:.2e}",
-                WHAT[k], self.new[k], self.old[k]
-            );
+        for (k, what) in WHAT.iter().enumerate() {
+            println!("    {what:24} {:.2e} / {:.2e}", self.new[k], self.old[k]);
         }
         println!(
             "    miscounted contact events: {:?} / {:?}",
