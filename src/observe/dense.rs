@@ -332,6 +332,54 @@ mod tests {
         assert!((lin.velocity_maximum(0.0, 1.0).0 - 0.75).abs() < 1e-15);
     }
 
+    /// The interpolants drawn through a step's ends take the end values they are given
+    /// (`x`, `v`, `a` for the quintic; `v`, `a` for the velocity cubic), reproduce the
+    /// polynomials of their degree exactly, and give free flight exactly.
+    #[test]
+    fn interpolants_through_the_ends_match_them() {
+        // The quintic of `sample()`, from its ends.
+        let m = sample();
+        let end =
+            |b: &BeadMotion, th: f64| [b.displacement(th), b.velocity(th), b.acceleration(th)];
+        let q = BeadMotion::hermite(m.t0, m.h, end(&m, 0.0), end(&m, 1.0), false);
+        for (p, (a, b)) in q.g.iter().zip(&m.g).enumerate() {
+            assert!((a - b).abs() < 1e-13, "g{}: {a} vs {b}", p + 2);
+        }
+        // A cubic velocity, v = 2 + h (theta - theta^3): the velocity cubic is it.
+        let c = BeadMotion {
+            g: [0.5, 0.0, -0.25, 0.0],
+            ..m
+        };
+        let vc = BeadMotion::velocity_cubic(
+            c.t0,
+            c.h,
+            end(&c, 0.0),
+            [c.velocity(1.0), c.acceleration(1.0)],
+            false,
+        );
+        for th in [0.0, 0.3, 0.7, 1.0] {
+            assert!(
+                (vc.velocity(th) - c.velocity(th)).abs() < 1e-15,
+                "v at {th}"
+            );
+            assert!(
+                (vc.acceleration(th) - c.acceleration(th)).abs() < 1e-14,
+                "a at {th}"
+            );
+            assert!(
+                (vc.displacement(th) - c.displacement(th)).abs() < 1e-15,
+                "x at {th}"
+            );
+        }
+        // Free flight at 0.3 m/s from 1e-3 m over 1e-6 s: x1 - x0 - h v0 is rounding only.
+        let (x0, v, h) = (1e-3, 0.3, 1e-6);
+        let f = BeadMotion::hermite(0.0, h, [x0, v, 0.0], [x0 + h * v, v, 0.0], false);
+        assert_eq!((f.g, f.acceleration(0.5)), ([0.0; 4], 0.0));
+        // Slow beads: the linear `a` between the ends.
+        let s = BeadMotion::hermite(0.0, h, [x0, v, 1.0], [x0 + h * v, v, 3.0], true);
+        assert_eq!(s.acceleration(0.5), 2.0);
+    }
+
     #[test]
     fn root_outside_a_bracket_returns_the_end_past_it() {
         assert_eq!(falling_root(|t| (t - 2.0, 1.0), 0.0, 1.0), 0.0);
