@@ -317,6 +317,7 @@ fn pairs_observed_on_their_own_interpolant() {
 /// sub-steps, the observers' cubics); with the adapter's own force evaluations and the
 /// accepted steps.
 fn run_diffsol(solver: Solver, dense: bool) -> (RunOutput, u64, u64) {
+    // The config resolves the chain, observers and tolerances; the solver is built here.
     let r = config("tsit45", 1e-8, 1e-9).resolve().unwrap();
     let mut m = DiffsolIntegrator::new(solver, &r.settings);
     let s0 = State::at_rest_with_velocities(&r.chain, r.velocities.clone());

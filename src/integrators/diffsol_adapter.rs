@@ -383,8 +383,6 @@ pub struct DiffsolIntegrator {
     /// `substeps` was chosen by the caller ([`DiffsolIntegrator::with_substeps`]): keep it even
     /// when every observer reads the interpolant.
     explicit_substeps: bool,
-    /// Sub-steps per internal step in this run: `substeps`, or 1 in `dense` mode.
-    handed: u32,
     /// Every observer reads the interpolant ([`Integrator::set_dense_observers`]) and the
     /// sub-step count is not explicit: each internal step is handed whole, with the
     /// interpolant through its ends as [`Integrator::dense_output`].
@@ -425,9 +423,8 @@ impl DiffsolIntegrator {
             own_evaluations: 0,
             substeps: substeps.max(1),
             explicit_substeps: false,
-            handed: substeps.max(1),
             dense: false,
-            ends: StepEnds::default(),
+            ends: StepEnds::new(0),
             sub: substeps.max(1),
             span: (0.0, 0.0),
             ybuf: None,
@@ -458,6 +455,15 @@ impl DiffsolIntegrator {
             .map_or_else(SolverStats::default, |d| d.stats())
     }
 
+    /// Sub-steps per internal step in this run: `substeps`, or 1 in `dense` mode.
+    fn handed(&self) -> u32 {
+        if self.dense {
+            1
+        } else {
+            self.substeps
+        }
+    }
+
     /// Force evaluations this adapter made itself (one per step or sub-step handed out, for
     /// `next.a`).
     pub fn own_evaluations(&self) -> u64 {
@@ -481,47 +487,25 @@ impl DiffsolIntegrator {
     }
 }
 
-/// `x`, `v` and `a` of every bead at one end of a step.
-#[derive(Default)]
-struct Ends {
-    x: Vec<f64>,
-    v: Vec<f64>,
-    a: Vec<f64>,
-}
-
-impl Ends {
-    fn copy_from(&mut self, s: &State) {
-        self.x.copy_from_slice(&s.x);
-        self.v.copy_from_slice(&s.v);
-        self.a.copy_from_slice(&s.a);
-    }
-}
-
 /// The ends of the internal step handed whole, through which its interpolant is drawn
 /// (module docs). diffsol's own interpolant is not in a form the observers can take bead by
 /// bead, and for Tsit45 it is of lower order than the step (4 against 5), where the quintic
 /// through `x, v, a` at both ends is good to `h^6`.
-#[derive(Default)]
 struct StepEnds {
-    t0: f64,
-    h: f64,
-    start: Ends,
-    end: Ends,
+    start: State,
+    end: State,
     /// Beads slower than this at both ends get a linear `a`, as in the embedded pairs
     /// (`atol_v` of [`tolerances`]).
     slow_v: f64,
 }
 
 impl StepEnds {
-    fn prepare(&mut self, chain: &Chain, state: &State, settings: &Settings) {
-        let n = chain.len();
-        for e in [&mut self.start, &mut self.end] {
-            for row in [&mut e.x, &mut e.v, &mut e.a] {
-                row.clear();
-                row.resize(n, 0.0);
-            }
+    fn new(n: usize) -> Self {
+        StepEnds {
+            start: State::zeros(n),
+            end: State::zeros(n),
+            slow_v: 0.0,
         }
-        self.slow_v = tolerances(chain, state, settings).1;
     }
 }
 
@@ -529,12 +513,13 @@ impl DenseOutput for DiffsolIntegrator {
     fn bead(&self, i: usize) -> BeadMotion {
         let e = &self.ends;
         let (s, f) = (&e.start, &e.end);
+        let (t0, h) = (s.t, f.t - s.t);
         let slow = s.v[i].abs() + f.v[i].abs() < e.slow_v;
         let start = [s.x[i], s.v[i], s.a[i]];
         if self.solver == Solver::Tsit45 {
-            BeadMotion::hermite(e.t0, e.h, start, [f.x[i], f.v[i], f.a[i]], slow)
+            BeadMotion::hermite(t0, h, start, [f.x[i], f.v[i], f.a[i]], slow)
         } else {
-            BeadMotion::velocity_cubic(e.t0, e.h, start, [f.v[i], f.a[i]], slow)
+            BeadMotion::velocity_cubic(t0, h, start, [f.v[i], f.a[i]], slow)
         }
     }
 }
@@ -546,9 +531,7 @@ impl Integrator for DiffsolIntegrator {
 
     fn set_dense_observers(&mut self, all: bool) {
         self.dense = all && !self.explicit_substeps;
-        if self.dense {
-            (self.handed, self.sub) = (1, 1);
-        }
+        self.sub = self.handed();
     }
 
     fn dense_output(&self) -> Option<&dyn DenseOutput> {
@@ -560,9 +543,10 @@ impl Integrator for DiffsolIntegrator {
         self.t_stop = None;
         self.counted = SolverStats::default();
         self.own_evaluations = 0;
-        (self.handed, self.dense) = (self.substeps, false);
-        self.sub = self.handed;
-        self.ends.prepare(chain, state, &self.settings);
+        self.dense = false;
+        self.sub = self.handed();
+        self.ends = StepEnds::new(chain.len());
+        self.ends.slow_v = tolerances(chain, state, &self.settings).1;
         self.ybuf = Some(<FaerVec<f64> as diffsol::Vector>::zeros(
             2 * chain.len(),
             Default::default(),
@@ -584,15 +568,15 @@ impl Integrator for DiffsolIntegrator {
         if self.driver.is_none() {
             self.start(chain, cur)?;
         }
-        let n = chain.len();
-        if self.sub < self.handed {
+        let (n, m) = (chain.len(), self.handed());
+        if self.sub < m {
             // A sub-step inside the current internal step, from the solver's dense output.
             self.sub += 1;
             let (t0, t1) = self.span;
-            let t = t0 + (t1 - t0) * f64::from(self.sub) / f64::from(self.handed);
+            let t = t0 + (t1 - t0) * f64::from(self.sub) / f64::from(m);
             let d = self.driver.as_ref().expect("started");
             let y = self.ybuf.as_mut().expect("started");
-            if self.sub < self.handed {
+            if self.sub < m {
                 if let Err(e) = d.interpolate(t, y) {
                     return Err(self.error(t, e));
                 }
@@ -611,7 +595,6 @@ impl Integrator for DiffsolIntegrator {
             counters.force_evaluations += 1;
             if self.dense {
                 self.ends.end.copy_from(next);
-                self.ends.h = t1 - t0;
             }
             return Ok(());
         }
@@ -626,7 +609,6 @@ impl Integrator for DiffsolIntegrator {
         if self.dense {
             // The step starts where the last one handed out ended: the driver's `cur`.
             self.ends.start.copy_from(cur);
-            self.ends.t0 = t_start;
         }
         if let Err(e) = d.step() {
             return Err(self.error(cur.t, e));
