@@ -1,7 +1,8 @@
 //! Per-bead cost against chain length, timed in alternation (benches/README.md, "No cliff").
 //!
-//! `cargo bench --bench sizes [-- ROUNDS]`: the kernel bench's closed chains at N = 1000,
-//! 1024, 4000, 4096, 4104 and every fixed-step method (and the force kernel), each timed in
+//! `cargo bench --bench sizes [-- ROUNDS]`: the kernel bench's closed chains at N = 256, 1000,
+//! 1024, 4000, 4096, 4104, 8192 (the range the kernels' targets are set for) and every
+//! fixed-step method (and the force kernel), each timed in
 //! short bursts of about 200,000 bead-steps, the sizes and methods taken in turn, ROUNDS
 //! times (default 600); each cell is the fastest burst. Prints ns per bead per evaluation and
 //! the power-of-two sizes against their neighbours: `1024 / 1000` and `4096 / min(4000, 4104)`;
@@ -30,8 +31,8 @@ const STEEL: Material = Material {
     youngs_modulus: 193e9,
     poisson_ratio: 0.3,
 };
-/// The power-of-two sizes and their neighbours (the kernel bench's, without the ends).
-const SIZES: [usize; 5] = [1000, 1024, 4000, 4096, 4104];
+/// The power-of-two sizes and their neighbours, from 256 to 8192 beads.
+const SIZES: [usize; 7] = [256, 1000, 1024, 4000, 4096, 4104, 8192];
 /// Bead-steps per burst: long enough for the clock (tens of microseconds), short enough that
 /// many bursts of every size fall in each quiet spell.
 const BURST: usize = 200_000;
@@ -167,8 +168,8 @@ fn main() {
             "| {} | {} | {:.3} | {:.3} |",
             row[0].name,
             cells.join(" | "),
-            ns[1] / ns[0],
-            ns[3] / ns[2].min(ns[4])
+            ns[2] / ns[1],
+            ns[4] / ns[3].min(ns[5])
         );
     }
 }
