@@ -3,7 +3,7 @@
 
 use granchain::chain::{Chain, ChainBuilder, Material};
 use granchain::integrators::diffsol_adapter::{DiffsolIntegrator, Solver};
-use granchain::integrators::{self, Counters, Integrator, Settings};
+use granchain::integrators::{self, Counters, Integrator, MethodInfo, Settings};
 use granchain::run::{run, Observe, RunOutput, Stop};
 use granchain::state::State;
 
@@ -452,7 +452,7 @@ fn loglog_slope(x: &[f64], y: &[f64]) -> f64 {
 }
 
 /// The rtol levels of the order measurement: the short CI set, or the long study.
-fn measure_diffsol_orders(rtols: &[f64]) -> Vec<(&'static str, u32, f64, String)> {
+fn measure_diffsol_orders(rtols: &[f64]) -> Vec<(&'static MethodInfo, f64, String)> {
     let chain = smooth_chain();
     // Reference: Yoshida 8 at dt = 2e-8 s (20 000 steps), which tests/methods_order_smooth.rs
     // checks against RK4 at 5e-9 s to < 2e-13; the smallest error entering a fit below is
@@ -500,7 +500,7 @@ fn measure_diffsol_orders(rtols: &[f64]) -> Vec<(&'static str, u32, f64, String)
         } else {
             f64::NAN
         };
-        out.push((m.info.name, m.info.order, p, line));
+        out.push((&m.info, p, line));
     }
     out
 }
@@ -519,7 +519,8 @@ fn measure_diffsol_orders(rtols: &[f64]) -> Vec<(&'static str, u32, f64, String)
 ///
 /// Band: the observed order must be at least claim - 1 (a method that lost one order, e.g.
 /// a wrong coefficient in an embedded error estimate that makes it of order p - 1, fails);
-/// for the variable-order BDF at least 3 (its lowest orders 1-2 used throughout would fail).
+/// for a method that varies its order (the registry's `variable_order`: BDF) at least 3 (its
+/// lowest orders 1-2 used throughout would fail).
 /// It is not bounded above: a controller that takes smaller steps than needed shows a
 /// higher slope over a finite rtol range.
 ///
@@ -542,19 +543,25 @@ fn diffsol_orders_study() {
     check_orders(&rows);
 }
 
-fn check_orders(rows: &[(&'static str, u32, f64, String)]) {
+/// The observed order a method that varies its order (`MethodInfo::variable_order`) must
+/// reach (the band in the docs of `diffsol_orders_measured_on_a_smooth_chain`): its lowest
+/// orders 1-2 used throughout would fail.
+const VARIABLE_ORDER_FLOOR: f64 = 3.0;
+
+fn check_orders(rows: &[(&'static MethodInfo, f64, String)]) {
     assert!(
         rows.len() >= 4,
         "the registry lost diffsol methods: {}",
         rows.len()
     );
     let mut failures = Vec::new();
-    for (name, claim, p, line) in rows {
+    for (info, p, line) in rows {
+        let (name, claim) = (info.name, info.order);
         println!("{name}: claimed {claim}, observed {p:.2};{line}");
-        let floor = if *name == "bdf" {
-            3.0
+        let floor = if info.variable_order {
+            VARIABLE_ORDER_FLOOR
         } else {
-            *claim as f64 - 1.0
+            claim as f64 - 1.0
         };
         if !(p.is_finite() && *p >= floor) {
             failures.push(format!(

@@ -152,13 +152,16 @@ const fn entry(solver: Solver, info: MethodInfo) -> MethodEntry {
 /// Registry entry of diffsol's BDF.
 pub const BDF: MethodEntry = entry(
     Solver::Bdf,
-    info(
-        "bdf",
-        "diffsol adaptive variable-order BDF (orders 1-5), sparse analytic Jacobian",
-        "Shampine & Reichelt, SIAM J. Sci. Comput. 18, 1 (1997); diffsol 0.19",
-        5,
-        true,
-    ),
+    MethodInfo {
+        variable_order: true,
+        ..info(
+            "bdf",
+            "diffsol adaptive variable-order BDF (orders 1-5), sparse analytic Jacobian",
+            "Shampine & Reichelt, SIAM J. Sci. Comput. 18, 1 (1997); diffsol 0.19",
+            5,
+            true,
+        )
+    },
 );
 
 /// Registry entry of diffsol's TR-BDF2.

@@ -67,6 +67,10 @@ pub struct MethodInfo {
     /// Classical order on smooth problems (of the propagated solution for an embedded pair,
     /// taken from the pair by the registry).
     pub order: u32,
+    /// Whether the method changes its order within a run (diffsol's BDF: from 1 while its
+    /// history builds up, to at most `order`), so that an order measured over a run may fall
+    /// below `order - 1` for no fault of the method.
+    pub variable_order: bool,
     /// Whether the flow map of a step is symplectic.
     pub symplectic: bool,
     /// Whether a step is time-symmetric (its adjoint is itself).
@@ -101,6 +105,7 @@ impl MethodInfo {
         summary: "",
         citation: "",
         order: 0,
+        variable_order: false,
         symplectic: false,
         time_reversible: false,
         adaptive: false,
