@@ -3,32 +3,17 @@
 //! See benches/README.md.
 
 use criterion::{criterion_group, BenchmarkId, Criterion, Throughput};
-use granchain::chain::{Chain, ChainBuilder, Material};
 use granchain::integrators::{Counters, Settings, METHODS};
 use granchain::state::State;
 use std::hint::black_box;
 
-const STEEL: Material = Material {
-    youngs_modulus: 193e9,
-    poisson_ratio: 0.3,
-};
 /// Chain lengths: powers of two and their neighbours (a layout cliff at power-of-two sizes
 /// shows as a jump between 1000/1024 and 4000/4096/4104), and one size beyond L2.
 const SIZES: [usize; 8] = [64, 256, 1000, 1024, 4000, 4096, 4104, 65536];
 
-/// A chain in which every contact is closed: precompressed by 1000 N, with a small random-like
-/// velocity field so that the kernel does real work on every contact.
-fn closed_chain(n: usize) -> (Chain, State) {
-    let chain = ChainBuilder::alternating(n, 0.5, 0.025, 7900.0, STEEL)
-        .precompression(1000.0)
-        .build()
-        .unwrap();
-    let v: Vec<f64> = (0..n)
-        .map(|i| 1e-3 * (((i * 7919) % 101) as f64 / 101.0 - 0.5))
-        .collect();
-    let s = State::at_rest_with_velocities(&chain, v);
-    (chain, s)
-}
+#[path = "common/closed_chain.rs"]
+mod closed_chain;
+use closed_chain::closed_chain;
 
 fn force_kernel(c: &mut Criterion) {
     let mut g = c.benchmark_group("force");

@@ -16,7 +16,7 @@
 //! turn, every size sees the same spells, and the fastest burst of each is what the core does
 //! undisturbed. Runs at the SIMD level `GRANCHAIN_SIMD` allows, which it prints.
 
-use granchain::chain::{Chain, ChainBuilder, Material};
+use granchain::chain::Chain;
 use granchain::integrators::{Counters, Integrator, Settings, METHODS};
 use granchain::state::State;
 use std::hint::black_box;
@@ -27,28 +27,15 @@ use std::time::Instant;
 #[path = "common/bound.rs"]
 mod bound;
 
-const STEEL: Material = Material {
-    youngs_modulus: 193e9,
-    poisson_ratio: 0.3,
-};
 /// The power-of-two sizes and their neighbours, from 256 to 8192 beads.
 const SIZES: [usize; 7] = [256, 1000, 1024, 4000, 4096, 4104, 8192];
 /// Bead-steps per burst: long enough for the clock (tens of microseconds), short enough that
 /// many bursts of every size fall in each quiet spell.
 const BURST: usize = 200_000;
 
-/// The kernel bench's closed chain (every contact closed, a small velocity field).
-fn closed_chain(n: usize) -> (Chain, State) {
-    let chain = ChainBuilder::alternating(n, 0.5, 0.025, 7900.0, STEEL)
-        .precompression(1000.0)
-        .build()
-        .unwrap();
-    let v: Vec<f64> = (0..n)
-        .map(|i| 1e-3 * (((i * 7919) % 101) as f64 / 101.0 - 0.5))
-        .collect();
-    let s = State::at_rest_with_velocities(&chain, v);
-    (chain, s)
-}
+#[path = "common/closed_chain.rs"]
+mod closed_chain;
+use closed_chain::closed_chain;
 
 /// One timed case: a method (or the force kernel, `method == None`) at one size.
 struct Case {
