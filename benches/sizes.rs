@@ -120,14 +120,16 @@ fn main() {
     }
     let level = granchain::simd::level();
     let sqrts = bound::sqrts_per_iter(level) as usize;
+    // The bound's burst: about BURST square roots.
+    let calls = (BURST / sqrts).max(1);
     let mut sqrt_best = f64::INFINITY;
     let mut counters = Counters::default();
     for _ in 0..rounds {
         let t = Instant::now();
-        for _ in 0..(BURST / sqrts).max(1) {
+        for _ in 0..calls {
             black_box(bound::sqrt_chains(level, black_box(1.1)));
         }
-        let per = t.elapsed().as_secs_f64() / ((BURST / sqrts).max(1) * sqrts) as f64;
+        let per = t.elapsed().as_secs_f64() / (calls * sqrts) as f64;
         sqrt_best = sqrt_best.min(per);
         for c in &mut cases {
             c.burst(&mut counters);
@@ -145,6 +147,7 @@ fn main() {
         head.join(" | ")
     );
     println!("|---|{}---|---|", "---|".repeat(SIZES.len()));
+    let at = |n: usize| SIZES.iter().position(|&m| m == n).expect("a size of SIZES");
     for row in cases.chunks(SIZES.len()) {
         let ns: Vec<f64> = row.iter().map(Case::ns).collect();
         let cells: Vec<String> = ns
@@ -155,8 +158,8 @@ fn main() {
             "| {} | {} | {:.3} | {:.3} |",
             row[0].name,
             cells.join(" | "),
-            ns[2] / ns[1],
-            ns[4] / ns[3].min(ns[5])
+            ns[at(1024)] / ns[at(1000)],
+            ns[at(4096)] / ns[at(4000)].min(ns[at(4104)])
         );
     }
 }
