@@ -101,8 +101,9 @@ pub(super) struct Terms<'a> {
     n: usize,
     b: usize,
     w: &'a [f64],
-    keep_first: bool,
     len: usize,
+    /// Bit `k` set when stage `k` is a term.
+    mask: u32,
 }
 
 impl<'a> Terms<'a> {
@@ -114,25 +115,47 @@ impl<'a> Terms<'a> {
             n,
             b,
             w,
-            keep_first,
             len: 0,
+            mask: 0,
         };
-        t.len = t.stages().count();
+        for (k, &wk) in w.iter().enumerate() {
+            if wk != 0.0 || (k == 0 && keep_first) {
+                t.mask |= 1 << k;
+            }
+        }
+        t.len = t.mask.count_ones() as usize;
         t
     }
 
     /// The stages of the terms, in order.
     fn stages(&self) -> impl Iterator<Item = usize> + '_ {
-        self.w
-            .iter()
-            .enumerate()
-            .filter(|&(k, &wk)| wk != 0.0 || (k == 0 && self.keep_first))
-            .map(|(k, _)| k)
+        let mask = self.mask;
+        (0..MAX_STAGES).filter(move |&k| mask >> k & 1 == 1)
     }
 
-    /// Whether `other` sums over the same stages (then one sweep can form both).
-    pub(super) fn same_stages(&self, other: &Terms) -> bool {
-        self.len == other.len && self.stages().eq(other.stages())
+    /// These terms over the stages of both sums: the other sum's stages join with weight 0
+    /// (an exact zero added, so the sum keeps its bits), and one sweep can form both.
+    pub(super) fn with_stages_of(&self, other: &Terms) -> Self {
+        let mask = self.mask | other.mask;
+        Terms {
+            mask,
+            len: mask.count_ones() as usize,
+            ..*self
+        }
+    }
+
+    /// The weights of `other` (a sum over the same rows) at these terms' `K == self.len`
+    /// stages, 0 where it has no term.
+    #[inline(always)]
+    fn weights_of<const K: usize>(&self, other: &Terms) -> [f64; K] {
+        debug_assert_eq!(K, self.len);
+        let mut ws = [0.0; K];
+        for (m, k) in self.stages().take(K).enumerate() {
+            if other.mask >> k & 1 == 1 {
+                ws[m] = other.w[k];
+            }
+        }
+        ws
     }
 
     /// The `K == self.len` terms' rows, each cut to the sweep's beads (so that its indices
@@ -143,7 +166,7 @@ impl<'a> Terms<'a> {
         let (mut rows, mut ws) = ([&self.fs[..0]; K], [0.0; K]);
         for (m, k) in self.stages().take(K).enumerate() {
             rows[m] = &self.fs[k * self.n..k * self.n + self.b];
-            ws[m] = self.w[k];
+            ws[m] = self.w.get(k).copied().unwrap_or(0.0);
         }
         (rows, ws)
     }
@@ -197,12 +220,7 @@ fn line_k<const K: usize, const POS: bool>(
 }
 
 /// [`sumsq_k`] at the SIMD level (see [`line_at`]).
-fn sumsq_at<const K: usize>(
-    acc: &mut [f64; LANES],
-    ys: (&[f64], &[f64]),
-    t: &Terms,
-    tol: (f64, f64),
-) {
+fn sumsq_at<const K: usize>(acc: &mut SumSq, ys: (&[f64], &[f64]), t: &Terms, tol: (f64, f64)) {
     crate::dispatch!(crate::simd::level(), sumsq_k::<K>(acc, ys, t, tol))
 }
 
@@ -211,6 +229,30 @@ fn sumsq_at<const K: usize>(
 fn scaled_square(e: f64, y0: f64, y1: f64, (atol, rtol): (f64, f64)) -> f64 {
     let q = e / (atol + rtol * y0.abs().max(y1.abs()));
     q * q
+}
+
+/// Beads per chunk of the error norm's sweeps: the squares of a chunk are formed, then added
+/// into their lanes ([`add_in_lanes`]).
+pub(super) const CHUNK: usize = 256;
+
+/// The error norm's sum of squares in its [`LANES`] lanes, and the scratch for one chunk's
+/// squares (the engine's, at least [`CHUNK`] long: a buffer on the stack would be zeroed on
+/// every call, a fixed cost that the short rows of an active region feel).
+pub(super) struct SumSq<'a> {
+    /// The lanes.
+    pub lanes: [f64; LANES],
+    squares: &'a mut [f64],
+}
+
+impl<'a> SumSq<'a> {
+    /// Empty lanes over the scratch `squares` (at least [`CHUNK`] long).
+    pub(super) fn new(squares: &'a mut [f64]) -> Self {
+        assert!(squares.len() >= CHUNK, "the norm's scratch holds a chunk");
+        SumSq {
+            lanes: [0.0; LANES],
+            squares,
+        }
+    }
 }
 
 /// `acc[i % LANES] += sq[i]`: a chunk's squares into their lanes (chunks start at multiples
@@ -238,7 +280,7 @@ fn add_in_lanes(acc: &mut [f64; LANES], sq: &[f64]) {
 /// formed in registers.
 #[inline(always)]
 fn sumsq_k<const K: usize>(
-    acc: &mut [f64; LANES],
+    acc: &mut SumSq,
     (y0, y1): (&[f64], &[f64]),
     t: &Terms,
     tol: (f64, f64),
@@ -249,17 +291,15 @@ fn sumsq_k<const K: usize>(
     // The squares of a chunk first, one bead per iteration (which the loop vectoriser takes
     // along the beads for any `K`), then added into their lanes; chunks start at multiples
     // of `LANES`, so bead `j` lands in lane `j % LANES` as in one pass.
-    const CHUNK: usize = 256;
-    let mut sq = [0.0f64; CHUNK];
     let mut c0 = 0;
     while c0 < b {
         let m = (b - c0).min(CHUNK);
-        let sq = &mut sq[..m];
+        let sq = &mut acc.squares[..m];
         for (i, q) in sq.iter_mut().enumerate() {
             let j = c0 + i;
             *q = scaled_square(term_sum(0.0, (&rows, &w), j), y0[j], y1[j], tol);
         }
-        add_in_lanes(acc, sq);
+        add_in_lanes(&mut acc.lanes, sq);
         c0 += m;
     }
 }
@@ -268,7 +308,7 @@ fn sumsq_k<const K: usize>(
 /// `j < y0.len()`: one term of the error norm (module docs: the terms with `w_k != 0`, summed
 /// from 0 in stage order).
 pub(super) fn scaled_sumsq(
-    acc: &mut [f64; LANES],
+    acc: &mut SumSq,
     (y0, y1): (&[f64], &[f64]),
     t: &Terms,
     tol: (f64, f64),
@@ -278,7 +318,7 @@ pub(super) fn scaled_sumsq(
 
 /// [`end_sumsq_k`] at the SIMD level (see [`line_at`]).
 fn end_sumsq_at<const K: usize, const POS: bool>(
-    acc: &mut [f64; LANES],
+    acc: &mut SumSq,
     starts: (&[f64], &[f64], f64),
     sums: (&Terms, &Terms),
     tol: (f64, f64),
@@ -290,14 +330,15 @@ fn end_sumsq_at<const K: usize, const POS: bool>(
     )
 }
 
-/// A step end and its error term in one sweep, for two sums over the same `K` stages:
+/// A step end and its error term in one sweep, for two sums over the `K` stages of `end`
+/// (which holds the error's stages too, [`Terms::with_stages_of`]):
 /// `out_j = s_j + w_0 F_0[j] + ...` with `s_j = y0_j + ch c0_j` (`POS`) or `y0_j`, and
 /// `acc[j % LANES] += (e_j / (atol + rtol max(|y0_j|, |out_j|)))^2` with
 /// `e_j = 0 + u_0 F_0[j] + ...`: per bead the operations of [`positions`] (or of `v0 + ...`)
 /// and then of [`scaled_sumsq`], reading the stage rows once.
 #[inline(always)]
 fn end_sumsq_k<const K: usize, const POS: bool>(
-    acc: &mut [f64; LANES],
+    acc: &mut SumSq,
     (y0, c0, ch): (&[f64], &[f64], f64),
     (end, error): (&Terms, &Terms),
     tol: (f64, f64),
@@ -305,32 +346,31 @@ fn end_sumsq_k<const K: usize, const POS: bool>(
 ) {
     let b = out.len();
     let (rows, w) = end.fixed::<K>();
-    let (_, u) = error.fixed::<K>();
+    let u = end.weights_of::<K>(error);
     let starts = (&y0[..b], &c0[..b], ch);
     let y0 = starts.0;
-    const CHUNK: usize = 256;
-    let mut sq = [0.0f64; CHUNK];
     let mut c = 0;
     while c < b {
         let m = (b - c).min(CHUNK);
-        let (sq, o) = (&mut sq[..m], &mut out[c..c + m]);
+        let (sq, o) = (&mut acc.squares[..m], &mut out[c..c + m]);
         for (i, (q, o)) in sq.iter_mut().zip(o.iter_mut()).enumerate() {
             let j = c + i;
             let y = term_sum(start::<POS>(starts, j), (&rows, &w), j);
             *o = y;
             *q = scaled_square(term_sum(0.0, (&rows, &u), j), y0[j], y, tol);
         }
-        add_in_lanes(acc, sq);
+        add_in_lanes(&mut acc.lanes, sq);
         c += m;
     }
 }
 
 /// `out = (y0 + ch c0) + sum_k w_k F_k` (`positions`; else `out = y0 + sum_k w_k F_k`) and
 /// its error term `acc[j % LANES] += (sum_k u_k F_k[j] / (atol + rtol max(|y0_j|, |out_j|)))^2`
-/// in one sweep when the two sums share their stages ([`end_sumsq_k`]), else in two (the same
-/// bits either way).
+/// in one sweep over the stages of both sums ([`end_sumsq_k`]): a stage only one of them has
+/// adds an exact zero to the other, which keeps the bits of two separate sweeps and reads the
+/// rows once (dopri5's `v'` lacks a stage its error estimate has).
 pub(super) fn end_and_sumsq(
-    acc: &mut [f64; LANES],
+    acc: &mut SumSq,
     (y0, c0, ch, positions): (&[f64], &[f64], f64, bool),
     (end, error): (&Terms, &Terms),
     tol: (f64, f64),
@@ -339,23 +379,17 @@ pub(super) fn end_and_sumsq(
     let b = y0.len();
     let out = &mut out[..b];
     let starts = (y0, c0, ch);
-    match (end.same_stages(error), positions) {
-        (true, true) => by_len!(
-            end.len,
-            end_sumsq_at::<K, true>(acc, starts, (end, error), tol, out)
-        ),
-        (true, false) => by_len!(
-            end.len,
-            end_sumsq_at::<K, false>(acc, starts, (end, error), tol, out)
-        ),
-        (false, pos) => {
-            if pos {
-                by_len!(end.len, line_at::<K, true>(starts, end, out));
-            } else {
-                by_len!(end.len, line_at::<K, false>(starts, end, out));
-            }
-            scaled_sumsq(acc, (y0, out), error, tol);
-        }
+    let both = end.with_stages_of(error);
+    if positions {
+        by_len!(
+            both.len,
+            end_sumsq_at::<K, true>(acc, starts, (&both, error), tol, out)
+        )
+    } else {
+        by_len!(
+            both.len,
+            end_sumsq_at::<K, false>(acc, starts, (&both, error), tol, out)
+        )
     }
 }
 

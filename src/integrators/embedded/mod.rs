@@ -223,12 +223,17 @@ pub struct Embedded {
     dense_observers: bool,
     /// [`dense::motion_weights`] of the pair.
     motion_w: Vec<[f64; 4]>,
+    /// [`NystromPair::error_uses_last`] of the pair (asked in every attempt).
+    error_uses_last: bool,
+    /// Scratch of the error norm's sweeps ([`blocks::SumSq`]).
+    squares: Vec<f64>,
 }
 
 impl Embedded {
     /// An engine for `pair` with the step-size settings `s` and the engine options `opts`.
     pub fn new(info: &'static MethodInfo, pair: NystromPair, s: &Settings, opts: Options) -> Self {
         let motion_w = dense::motion_weights(&pair);
+        let error_uses_last = pair.error_uses_last();
         Embedded {
             info,
             one_pass: blocks::one_pass_shapes(&pair),
@@ -259,6 +264,8 @@ impl Embedded {
             region: ActiveRegion::default(),
             dense_observers: false,
             motion_w,
+            error_uses_last,
+            squares: vec![0.0; blocks::CHUNK],
         }
     }
 
@@ -334,7 +341,7 @@ impl Embedded {
             }
             counters.force_evaluations += 1;
         }
-        if self.pair.error_uses_last() {
+        if self.error_uses_last {
             // x' (the last stage's position) first: the error needs a(x').
             positions(
                 &self.x0,
@@ -389,7 +396,7 @@ impl Embedded {
         let n = self.n;
         let b = self.sweep_end;
         let l = self.pair.stages() - 1;
-        if !self.pair.error_uses_last() {
+        if !self.error_uses_last {
             self.eval_last(chain, h, counters);
             let w = h * self.pair.bv[l];
             if w != 0.0 {

@@ -5,7 +5,7 @@
 // readable and vectorise as well as zips.
 #![allow(clippy::needless_range_loop)]
 
-use super::blocks::{end_and_sumsq, scaled_sumsq, Terms, LANES, MAX_STAGES};
+use super::blocks::{end_and_sumsq, scaled_sumsq, SumSq, Terms, MAX_STAGES};
 use super::Embedded;
 
 impl Embedded {
@@ -21,7 +21,7 @@ impl Embedded {
         // The step end (needed for the weights) in the same sweeps as the first estimate's
         // terms; the last stage only when the error uses it.
         let l = s - 1;
-        let last_ok = self.pair.error_uses_last();
+        let last_ok = self.error_uses_last;
         let mut wb = [0.0f64; MAX_STAGES];
         for (k, &w) in self.pair.bv.iter().enumerate() {
             if w != 0.0 && (k != l || last_ok) {
@@ -37,7 +37,7 @@ impl Embedded {
         // order: the same bits for any loop length beyond the non-zero beads (zeros add
         // exactly nothing), so the active region does not change the norm.
         let mut est = |ex: &[f64], ev: &[f64], first: bool| -> f64 {
-            let mut acc = [0.0f64; LANES];
+            let mut acc = SumSq::new(&mut self.squares);
             let (mut wx, mut wv) = ([0.0f64; MAX_STAGES], [0.0f64; MAX_STAGES]);
             for k in 0..ex.len() {
                 wx[k] = h2 * ex[k];
@@ -62,7 +62,7 @@ impl Embedded {
             } else {
                 scaled_sumsq(&mut acc, (v0, v1), &tv, (av, rtol));
             }
-            crate::chain::combine_lanes(&acc)
+            crate::chain::combine_lanes(&acc.lanes)
         };
         let e5 = est(&self.pair.ex, &self.pair.ev, true);
         match &self.pair.e3 {
