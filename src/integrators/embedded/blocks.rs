@@ -227,8 +227,27 @@ fn sumsq_at<const K: usize>(acc: &mut SumSq, ys: (&[f64], &[f64]), t: &Terms, to
 /// `(e_j / (atol + rtol max(|y0_j|, |y1_j|)))^2`, the weighted square of an error component.
 #[inline(always)]
 fn scaled_square(e: f64, y0: f64, y1: f64, (atol, rtol): (f64, f64)) -> f64 {
-    let q = e / (atol + rtol * y0.abs().max(y1.abs()));
+    // `f64::max`'s NaN rule costs a compare and a blend per vector; this select is one `max`
+    // instruction and agrees with it unless the step's end is NaN (then the start's scale is
+    // kept, as `f64::max` does; the start of a step is finite).
+    let (a, b) = (y0.abs(), y1.abs());
+    let q = e / (atol + rtol * if b > a { b } else { a });
     q * q
+}
+
+/// `w_0 F_0[j] + w_1 F_1[j] + ...` over `K` terms, added in order: an error estimate. It
+/// differs from [`term_sum`] from 0 only in the sign of a zero sum, which its square does not
+/// see, and saves an add.
+#[inline(always)]
+fn error_sum<const K: usize>((rows, w): (&[&[f64]; K], &[f64; K]), j: usize) -> f64 {
+    if K == 0 {
+        return 0.0;
+    }
+    let mut e = w[0] * rows[0][j];
+    for k in 1..K {
+        e += w[k] * rows[k][j];
+    }
+    e
 }
 
 /// Beads per chunk of the error norm's sweeps: the squares of a chunk are formed, then added
@@ -297,7 +316,7 @@ fn sumsq_k<const K: usize>(
         let sq = &mut acc.squares[..m];
         for (i, q) in sq.iter_mut().enumerate() {
             let j = c0 + i;
-            *q = scaled_square(term_sum(0.0, (&rows, &w), j), y0[j], y1[j], tol);
+            *q = scaled_square(error_sum((&rows, &w), j), y0[j], y1[j], tol);
         }
         add_in_lanes(&mut acc.lanes, sq);
         c0 += m;
@@ -357,7 +376,7 @@ fn end_sumsq_k<const K: usize, const POS: bool>(
             let j = c + i;
             let y = term_sum(start::<POS>(starts, j), (&rows, &w), j);
             *o = y;
-            *q = scaled_square(term_sum(0.0, (&rows, &u), j), y0[j], y, tol);
+            *q = scaled_square(error_sum((&rows, &u), j), y0[j], y, tol);
         }
         add_in_lanes(&mut acc.lanes, sq);
         c += m;
