@@ -129,8 +129,15 @@ impl<'a> Terms<'a> {
 
     /// The stages of the terms, in order.
     fn stages(&self) -> impl Iterator<Item = usize> + '_ {
-        let mask = self.mask;
-        (0..MAX_STAGES).filter(move |&k| mask >> k & 1 == 1)
+        // The set bits, lowest first: a sweep's set-up visits its terms only.
+        let mut mask = self.mask;
+        std::iter::from_fn(move || {
+            (mask != 0).then(|| {
+                let k = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                k
+            })
+        })
     }
 
     /// These terms over the stages of both sums: the other sum's stages join with weight 0
