@@ -169,7 +169,7 @@ impl Embedded {
         let b = self.sweep_end.min(n);
         // Beads beyond the bound are zero at both ends and contribute exactly 0.
         let (a0, xs0, vs0) = (&self.stage(0)[..b], &self.x0[..b], &self.v0[..b]);
-        let (x1, v1, a1) = (&self.end.x[..b], &self.end.v[..b], &self.end.a[..b]);
+        let (x1, v1, a1) = (&self.end.x[..b], &self.end.v[..b], &self.end_a()[..b]);
         let mut acc = [0.0f64; LANES];
         crate::dispatch!(
             crate::simd::level(),

@@ -199,7 +199,8 @@ pub struct Embedded {
     x0: Vec<f64>,
     v0: Vec<f64>,
     t0: f64,
-    /// End of the current step (a = last stage).
+    /// End of the current step: `x`, `v` and `t` (its acceleration is the last stage row,
+    /// [`Embedded::end_a`]).
     end: State,
     /// Sub-step bookkeeping: `step_substeps` for the current step, `substeps_handed` handed so far.
     step_substeps: u32,
@@ -287,6 +288,12 @@ impl Embedded {
 
     fn stage(&self, i: usize) -> &[f64] {
         &self.fs[i * self.n..(i + 1) * self.n]
+    }
+
+    /// The acceleration at the end of the step: the last stage, `a(x')` (FSAL), which is not
+    /// copied into `end.a` (that row of `end` stays unused).
+    fn end_a(&self) -> &[f64] {
+        self.stage(self.pair.stages() - 1)
     }
 
     /// One attempt of size `h` from (x0, v0, fs[0]). Returns the error norm; on return
@@ -391,7 +398,7 @@ impl Embedded {
         blocks::velocities(&self.v0[..b], &self.fs, n, row, h, &mut self.vs[..b]);
     }
 
-    /// Complete an accepted attempt: `a(x')` (if not yet), `v'`, `end.a`, `end.t`.
+    /// Complete an accepted attempt: `a(x')` (if not yet; [`Embedded::end_a`]), `v'`, `end.t`.
     fn finish(&mut self, chain: &Chain, h: f64, counters: &mut Counters) {
         let n = self.n;
         let b = self.sweep_end;
@@ -409,7 +416,6 @@ impl Embedded {
                 });
             }
         }
-        self.end.a[..b].copy_from_slice(&self.fs[l * n..l * n + b]);
         self.end.t = self.t0 + h;
     }
 }
@@ -511,18 +517,18 @@ impl Integrator for Embedded {
             self.internal_step(chain, t_max, counters);
             // The end state is zero beyond its last non-zero bead (at most `active + s - 1`).
             let hi = self.kernel_bound();
-            let e = &self.end;
+            let (e, ea) = (&self.end, self.end_a());
             if let Some(i) = (a..hi)
                 .rev()
-                .find(|&i| e.x[i] != 0.0 || e.v[i] != 0.0 || e.a[i] != 0.0)
+                .find(|&i| e.x[i] != 0.0 || e.v[i] != 0.0 || ea[i] != 0.0)
             {
                 self.active = i + 1;
             }
             self.zero_from = if self.opts.full_sweep {
-                let (e, f) = (&self.end, self.zero_from);
+                let (e, ea, f) = (&self.end, self.end_a(), self.zero_from);
                 (f..n)
                     .rev()
-                    .find(|&i| e.x[i] != 0.0 || e.v[i] != 0.0 || e.a[i] != 0.0)
+                    .find(|&i| e.x[i] != 0.0 || e.v[i] != 0.0 || ea[i] != 0.0)
                     .map_or(f, |i| i + 1)
             } else {
                 self.active
@@ -548,7 +554,7 @@ impl Integrator for Embedded {
         if self.substeps_handed == self.step_substeps {
             next.x[..b].copy_from_slice(&self.end.x[..b]);
             next.v[..b].copy_from_slice(&self.end.v[..b]);
-            next.a[..b].copy_from_slice(&self.end.a[..b]);
+            next.a[..b].copy_from_slice(&self.end_a()[..b]);
             next.t = self.end.t;
             return Ok(());
         }

@@ -11,7 +11,7 @@ impl Embedded {
     pub(super) fn first_release(&self, chain: &Chain, h: f64) -> Option<(f64, usize)> {
         let n = self.n;
         let mut best: Option<(f64, usize)> = None;
-        let a0 = self.stage(0);
+        let (a0, a1) = (self.stage(0), self.end_a());
         // Contacts beyond the loop bound have zero overlap at the start: no release there.
         for i in 0..self.sweep_end.min(n - 1) {
             if Some(i) == self.landed {
@@ -28,7 +28,7 @@ impl Embedded {
                 h * h * (a0[i] - a0[i + 1]),
                 d1,
                 h * (self.end.v[i] - self.end.v[i + 1]),
-                h * h * (self.end.a[i] - self.end.a[i + 1]),
+                h * h * (a1[i] - a1[i + 1]),
             ];
             let th = quintic_falling_zero(&p);
             if best.is_none_or(|(b, _)| th < b) {
