@@ -94,8 +94,9 @@ pub(super) fn positions(
 }
 
 /// The non-zero terms `w_k F_k` of a sum over stage rows, in stage order: which stages, and
-/// their weights. Counting them is all [`Terms::new`] does; the sweep compiled for that count
-/// picks the rows ([`Terms::fixed`]), so a call costs a few compares, not arrays of slices.
+/// their weights. Marking them in a bit mask is all [`Terms::new`] does; the sweep compiled
+/// for that count picks the rows ([`Terms::fixed`]), so a call costs a few compares, not
+/// arrays of slices.
 pub(super) struct Terms<'a> {
     fs: &'a [f64],
     n: usize,
@@ -302,7 +303,7 @@ fn add_in_lanes(acc: &mut [f64; LANES], sq: &[f64]) {
 }
 
 /// `acc[j % LANES] += (e_j / (atol + rtol max(|y0_j|, |y1_j|)))^2` for `j < y0.len()`, with
-/// `e_j = 0 + w_0 F_0[j] + ...` over the `K` terms: one term of the error norm, the estimate
+/// `e_j = w_0 F_0[j] + ...` over the `K` terms ([`error_sum`]): one term of the error norm, the estimate
 /// formed in registers.
 #[inline(always)]
 fn sumsq_k<const K: usize>(
@@ -332,7 +333,7 @@ fn sumsq_k<const K: usize>(
 
 /// `acc[j % LANES] += (sum_k w_k F_k[j] / (atol + rtol max(|y0_j|, |y1_j|)))^2` for
 /// `j < y0.len()`: one term of the error norm (module docs: the terms with `w_k != 0`, summed
-/// from 0 in stage order).
+/// in stage order).
 pub(super) fn scaled_sumsq(
     acc: &mut SumSq,
     (y0, y1): (&[f64], &[f64]),
@@ -360,7 +361,7 @@ fn end_sumsq_at<const K: usize, const POS: bool>(
 /// (which holds the error's stages too, [`Terms::with_stages_of`]):
 /// `out_j = s_j + w_0 F_0[j] + ...` with `s_j = y0_j + ch c0_j` (`POS`) or `y0_j`, and
 /// `acc[j % LANES] += (e_j / (atol + rtol max(|y0_j|, |out_j|)))^2` with
-/// `e_j = 0 + u_0 F_0[j] + ...`: per bead the operations of [`positions`] (or of `v0 + ...`)
+/// `e_j = u_0 F_0[j] + ...`: per bead the operations of [`positions`] (or of `v0 + ...`)
 /// and then of [`scaled_sumsq`], reading the stage rows once.
 #[inline(always)]
 fn end_sumsq_k<const K: usize, const POS: bool>(
