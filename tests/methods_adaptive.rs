@@ -234,3 +234,51 @@ fn arrival_agrees_bead_50() {
     }
     assert!(failures.is_empty(), "{failures:?}");
 }
+
+/// A first step absurdly long for the contacts (dt = end time = 1e150 s) overflows the
+/// stages, and the error norm comes out NaN. The controller must reject such an attempt and
+/// shrink the step: it used to keep the step (a NaN norm gave the largest factor, capped at 1
+/// after a rejection) and retake the same attempt for ever, and DOP853's combined norm read
+/// NaN as zero and accepted it. So each pair must come back (a worker thread with a deadline,
+/// the hang's symptom) and not fail on a non-finite state at its first step.
+#[test]
+fn overflowing_first_step_is_rejected() {
+    for m in METHODS
+        .iter()
+        .filter(|m| matches!(m.scheme, Scheme::EmbeddedPair(_)))
+    {
+        let name = m.info.name;
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            let chain = paper_chain(20, 1.0).build().unwrap();
+            let s = Settings {
+                dt: 1e150,
+                rtol: 1e-6,
+                atol: None,
+            };
+            let mut meth = (find(name).unwrap().make)(&s);
+            let stop = Stop {
+                end_time: Some(1e150),
+                peak_passed_bead: None,
+            };
+            let r = run(
+                &chain,
+                struck(&chain, 1.0),
+                meth.as_mut(),
+                stop,
+                &Observe::default(),
+                None,
+            );
+            let _ = tx.send(r.err().map(|e| e.to_string()));
+        });
+        let err = rx
+            .recv_timeout(std::time::Duration::from_secs(60))
+            .unwrap_or_else(|_| panic!("{name}: no return within 60 s from a 1e150 s first step"));
+        if let Some(e) = err {
+            assert!(
+                !(e.starts_with("non-finite") && e.contains("(step 1)")),
+                "{name} accepted an overflowed first step: {e}"
+            );
+        }
+    }
+}

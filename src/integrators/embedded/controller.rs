@@ -11,6 +11,11 @@ impl Embedded {
         let q = self.pair.embedded_order.min(self.pair.order) as f64;
         let f = if err > 0.0 {
             0.9 * err.powf(-1.0 / (q + 1.0))
+        } else if err.is_nan() {
+            // A stage overflowed (a step far too long for the contacts): shrink as far as
+            // allowed. Growing instead (or keeping `h`, as the cap after a rejection would)
+            // retook the same attempt for ever.
+            self.pair.fac_min
         } else {
             self.pair.fac_max
         };

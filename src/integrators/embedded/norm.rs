@@ -72,8 +72,12 @@ impl Embedded {
                 let deno = e5 + 0.01 * e3;
                 if deno > 0.0 {
                     e5 / ((2 * n) as f64 * deno).sqrt()
-                } else {
+                } else if deno == 0.0 {
                     0.0
+                } else {
+                    // A stage overflowed: no estimate, and not a zero one (the controller
+                    // rejects a NaN norm and shrinks the step).
+                    f64::NAN
                 }
             }
         }
