@@ -59,8 +59,9 @@
 //!
 //! `h_new = h min(fac_max, max(fac_min, 0.9 err^{-1/(q+1)}))`, `q` the lower order of the
 //! pair; after a rejection the factor is capped at 1 for the next proposal (no growth right
-//! after a rejection). The first step is `settings.dt`. A step shortened to land on `t_max`
-//! does not shrink the next proposal.
+//! after a rejection). A NaN norm (a stage overflowed) is a rejection with the factor
+//! `fac_min`. The first step is `settings.dt`. A step shortened to land on `t_max` does not
+//! shrink the next proposal.
 //!
 //! # What the observers see
 //!
