@@ -5,6 +5,7 @@ mod common;
 use common::*;
 use granchain::chain::ChainBuilder;
 use granchain::config::Config;
+use granchain::error::RunError;
 use granchain::integrators::embedded::{Embedded, NystromPair, Options};
 use granchain::integrators::rk4_contact::Rk4Contact;
 use granchain::integrators::{
@@ -247,7 +248,7 @@ fn overflowing_first_step_is_rejected() {
         .iter()
         .filter(|m| matches!(m.scheme, Scheme::EmbeddedPair(_)))
     {
-        let name = m.info.name;
+        let (name, make) = (m.info.name, m.make);
         let (tx, rx) = std::sync::mpsc::channel();
         std::thread::spawn(move || {
             let chain = paper_chain(20, 1.0).build().unwrap();
@@ -256,7 +257,7 @@ fn overflowing_first_step_is_rejected() {
                 rtol: 1e-6,
                 atol: None,
             };
-            let mut meth = (find(name).unwrap().make)(&s);
+            let mut meth = make(&s);
             let stop = Stop {
                 end_time: Some(1e150),
                 peak_passed_bead: None,
@@ -269,16 +270,14 @@ fn overflowing_first_step_is_rejected() {
                 &Observe::default(),
                 None,
             );
-            let _ = tx.send(r.err().map(|e| e.to_string()));
+            let _ = tx.send(r.err());
         });
         let err = rx
             .recv_timeout(std::time::Duration::from_secs(60))
             .unwrap_or_else(|_| panic!("{name}: no return within 60 s from a 1e150 s first step"));
-        if let Some(e) = err {
-            assert!(
-                !(e.starts_with("non-finite") && e.contains("(step 1)")),
-                "{name} accepted an overflowed first step: {e}"
-            );
-        }
+        assert!(
+            !matches!(err, Some(RunError::NonFinite { step: 1, .. })),
+            "{name} accepted an overflowed first step: {err:?}"
+        );
     }
 }
