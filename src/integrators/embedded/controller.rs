@@ -5,6 +5,11 @@ use super::Embedded;
 use crate::chain::Chain;
 use crate::integrators::Counters;
 
+/// The longest step the engine takes, s: `2^511`, the largest power of two whose square is a
+/// finite double. The stage sums scale the forces by `h^2`; past this `h^2` is infinite and a
+/// zero force (free flight) gives NaN, which the controller would reject step after step.
+const MAX_STEP: f64 = 6.703903964971299e153;
+
 impl Embedded {
     /// Step-size factor from an error norm.
     pub(super) fn factor(&self, err: f64) -> f64 {
@@ -34,7 +39,7 @@ impl Embedded {
         loop {
             let room = t_max - self.t0;
             let clipped = self.h >= room;
-            let h = if clipped { room } else { self.h };
+            let h = if clipped { room } else { self.h.min(MAX_STEP) };
             let err = self.attempt(chain, h, counters);
             if err <= 1.0 {
                 self.finish(chain, h, counters);
@@ -87,5 +92,18 @@ impl Embedded {
         }
         counters.steps += 1;
         self.stats.accepted += 1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::MAX_STEP;
+
+    /// The ceiling is 2^511: its square is finite, the next power of two's is not.
+    #[test]
+    fn max_step_squares_to_a_finite_double() {
+        assert_eq!(MAX_STEP, 2f64.powi(511));
+        assert!((MAX_STEP * MAX_STEP).is_finite());
+        assert!((2.0 * MAX_STEP * (2.0 * MAX_STEP)).is_infinite());
     }
 }
