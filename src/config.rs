@@ -21,7 +21,7 @@ pub mod resolve;
 pub use chain::{ChainKind, CHAIN_KINDS};
 pub use keys::{key_help, Key, KEYS, SECTIONS};
 pub use load::{apply_override, unknown_keys, LoadError};
-pub use resolve::{Resolved, Stop, MAX_BEADS, MAX_SERIES_SAMPLES};
+pub use resolve::{Resolved, Stop, MAX_BEADS, MAX_END_TIME, MAX_SERIES_SAMPLES};
 
 use crate::chain::Segment;
 

@@ -119,6 +119,13 @@ pub enum RunError {
         /// The solver's message.
         message: String,
     },
+    #[error("{message}")]
+    /// The stop condition cannot end a run: none given, or an end time beyond
+    /// `MAX_END_TIME` (1e150 s, re-exported by `run`).
+    InvalidStop {
+        /// What is wrong and what is allowed.
+        message: String,
+    },
     #[error("interrupted at t = {time:.6e} s")]
     /// The run was interrupted (Ctrl-C) before it finished.
     Interrupted {

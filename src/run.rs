@@ -21,7 +21,7 @@ pub use crate::observe::Observe;
 pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
 /// When a run stops; built by the config, which the driver sits above.
-pub use crate::config::Stop;
+pub use crate::config::{Stop, MAX_END_TIME};
 
 /// Why a run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -153,12 +153,20 @@ pub fn run_with_observers(
     let wall = Instant::now();
     let max_speed = initial.v.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let t_max = match (stop.end_time, stop.peak_passed_bead) {
+        (Some(t), _) if t.is_nan() || t > MAX_END_TIME => {
+            return Err(RunError::InvalidStop {
+                message: format!(
+                    "stop.end_time = {} s: allowed are times up to {MAX_END_TIME:e} s, the \
+                     latest end a run can reach (a step of more than about 1e154 s overflows \
+                     its square)",
+                    crate::error::num(t)
+                ),
+            })
+        }
         (Some(t), _) => t,
         (None, Some(k)) => initial.t + peak_time_limit(chain, k, max_speed),
         (None, None) => {
-            return Err(RunError::Solver {
-                method: method.info().name.into(),
-                time: initial.t,
+            return Err(RunError::InvalidStop {
                 message: "no stop condition: set stop.end_time or stop.peak_passed_bead".into(),
             })
         }

@@ -281,3 +281,43 @@ fn overflowing_first_step_is_rejected() {
         );
     }
 }
+
+/// An end time no run can reach is refused at once, by every method, with the bound in the
+/// message: a free-flying chain could otherwise only creep towards it (steps are capped where
+/// their square stays finite), and a run to 1e160 s took seconds to minutes.
+#[test]
+fn an_unreachable_end_time_is_refused() {
+    use granchain::run::MAX_END_TIME;
+    let chain = paper_chain(20, 1.0).build().unwrap();
+    for m in METHODS.iter() {
+        let s = Settings {
+            dt: 1e-6,
+            rtol: 1e-6,
+            atol: None,
+        };
+        let mut meth = (m.make)(&s);
+        for end in [1e160, f64::INFINITY, f64::NAN] {
+            let stop = Stop {
+                end_time: Some(end),
+                peak_passed_bead: None,
+            };
+            let r = run(
+                &chain,
+                struck(&chain, 1.0),
+                meth.as_mut(),
+                stop,
+                &Observe::default(),
+                None,
+            );
+            match r {
+                Err(RunError::InvalidStop { message }) => assert!(
+                    message.contains("stop.end_time")
+                        && message.contains(&format!("{MAX_END_TIME:e}")),
+                    "{}: {message}",
+                    m.info.name
+                ),
+                other => panic!("{}: end_time {end}: {:?}", m.info.name, other.err()),
+            }
+        }
+    }
+}

@@ -36,9 +36,10 @@ class IntegrationError(GranchainError, RuntimeError):
     failure. The message is the command line's (``PATH: run failed: ...``).
 
     Attributes:
-        kind: ``"non_finite"``, ``"overlap"``, ``"energy_drift"``, ``"peak_never_arrived"``
-            or ``"solver"``.
-        time: simulated time of the failure, s.
+        kind: ``"non_finite"``, ``"overlap"``, ``"energy_drift"``, ``"peak_never_arrived"``,
+            ``"solver"`` or ``"invalid_stop"`` (a stop condition no run can meet; a config
+            refuses it before the run).
+        time: simulated time of the failure, s (None for ``"invalid_stop"``).
         bead: the bead concerned, counted from 1 (None when no single bead is).
         quantity: what went wrong (``"velocity"``, ``"displacement"``, ``"acceleration"``,
             ``"overlap"``, ``"energy"``, ...), or None.

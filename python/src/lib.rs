@@ -134,6 +134,7 @@ fn run_error(py: Python<'_>, path: &str, e: RunError) -> PyErr {
             none(),
         ),
         RunError::Solver { time, .. } => ("solver", num(*time), none(), none(), none(), none()),
+        RunError::InvalidStop { .. } => ("invalid_stop", none(), none(), none(), none(), none()),
     };
     let err = error(py, "IntegrationError", format!("{path}: run failed: {e}"));
     set_attrs(

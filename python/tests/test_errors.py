@@ -118,6 +118,15 @@ def test_peak_never_arrived(small_path):
     assert e.value.kind == "peak_never_arrived" and e.value.bead == 30 and e.value.time > 0
 
 
+def test_unreachable_end_time_is_an_input_error():
+    # No step can exceed about 1e154 s (its square overflows), so a run to 1e160 s could only
+    # creep; the config refuses it, naming the key, the value and the bound.
+    with pytest.raises(ConfigError) as e:
+        granchain.run(granchain.uniform(20, method="dopri5", end_time=1e160))
+    assert "stop.end_time = 1e160: must be <= 1e150" in str(e.value)
+    assert [p["key"] for p in e.value.problems] == ["stop.end_time"]
+
+
 def test_stability_refusal_is_an_input_error(small_path, cli):
     want = _cli_message(cli("run", small_path, "--dt", "1e-4", "--out", small_path.parent / "o", check=False))
     assert "stability limit" in want

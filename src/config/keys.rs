@@ -50,6 +50,8 @@ pub enum Check {
     Positive(&'static str),
     /// Finite and > 0, shown plainly (`-0.9`).
     PositivePlain(&'static str),
+    /// An end time, s: finite, > 0 and at most [`super::MAX_END_TIME`].
+    EndTime,
     /// Strictly between the bounds (NaN refused); an empty note adds nothing.
     Open(f64, f64, &'static str),
     /// Finite and >= 0.
@@ -330,7 +332,8 @@ pub static KEYS: &[Key] = &[
         doc: "absolute tolerance on displacements (adaptive methods; default: rtol times the two-body maximum overlap of the striker's collision)",
         unit: "m", default: DefaultValue::None, allowed: "a number > 0 (m)", check: Positive("m")),
     key!("stop", "end_time", stop.end_time, doc: "end time; with peak_passed_bead, the time by which the peak must have arrived",
-        unit: "s", default: DefaultValue::None, allowed: "a number > 0 (s)", check: Positive("s")),
+        unit: "s", default: DefaultValue::None, allowed: "a number in (0, 1e150] (s)",
+        check: EndTime),
     key!("stop", "peak_passed_bead", stop.peak_passed_bead,
         doc: "stop once the leading peak has passed this bead (200 when [stop] is absent; none when [stop] is given without it)",
         unit: "", default: DefaultValue::Integer(200), allowed: "an integer in 1..N (bead)", check: Bead),
@@ -479,6 +482,20 @@ fn check_one(k: &Key, v: &toml::Value, n: usize) -> Option<InvalidValue> {
                 shown,
                 format!("must be finite and > 0{}", note(s)),
             ))
+        }
+        EndTime => {
+            let x = v.as_float()?;
+            let why = if !(x.is_finite() && x > 0.0) {
+                "must be finite and > 0 (s)".to_string()
+            } else if x > super::MAX_END_TIME {
+                format!(
+                    "must be <= {:e} (s; a step of more than about 1e154 s overflows its square)",
+                    super::MAX_END_TIME
+                )
+            } else {
+                return None;
+            };
+            Some(InvalidValue::new(key, crate::error::num(x), why))
         }
         Open(lo, hi, s) => {
             let x = v.as_float()?;

@@ -377,6 +377,14 @@ impl Config {
     }
 }
 
+/// The latest end time a run accepts, s. Past it a run cannot end in reasonable time: the
+/// integrators form `h^2` of their step, which overflows for `h` above about 1.3e154 s, and a
+/// free-flying chain then makes NaN stages out of zero forces. 1e150 s keeps four orders of
+/// magnitude of room and is far beyond any physical time (the age of the universe is about
+/// 4e17 s); a stop that is only meant as "never" is `peak_passed_bead` alone. The driver
+/// ([`crate::run`]) refuses a later one, and so does the config.
+pub const MAX_END_TIME: f64 = 1e150;
+
 /// When a run stops (the driver, [`crate::run`], reads it).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Stop {
