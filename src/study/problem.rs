@@ -251,8 +251,12 @@ pub fn truncate(chain: &Chain, n: usize) -> Chain {
 #[cfg(all(test, unix))]
 mod tests {
     /// The clock resolves runs far shorter than a scheduler tick (4 ms at 250 Hz), where the
-    /// schedstat counter it replaced advanced by 0 or by a whole tick, and a thread's CPU time
-    /// never runs ahead of the wall clock.
+    /// schedstat counter it replaced advanced by 0 or by a whole tick, and it counts this
+    /// thread alone. The bound on `dc` is what tells a thread clock from a process clock (the
+    /// other tests' threads would count too, up to twice the wall time on two cores); it is not
+    /// `dc <= dw`, because the thread clock (the scheduler's) and `Instant` (the monotonic
+    /// clock) are read from different sources: on a KVM guest the thread clock ran 10 % ahead
+    /// over a 0.2 ms spin in about one run in forty.
     #[test]
     fn thread_cpu_time_resolves_short_runs() {
         for _ in 0..20 {
@@ -264,7 +268,7 @@ mod tests {
             let dc = super::thread_cpu_seconds().unwrap() - c0;
             let dw = w0.elapsed().as_secs_f64();
             assert!(
-                dc > 0.0 && dc <= dw + 1e-5,
+                dc > 0.0 && dc <= 1.25 * dw + 1e-5,
                 "CPU {dc:.3e} s over a spin of {dw:.3e} s wall"
             );
         }
