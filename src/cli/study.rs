@@ -136,7 +136,7 @@ pub fn cmd_study(a: StudyArgs) -> Result<(), Failure> {
     for w in &res.winners {
         match &w.best {
             Some(c) => println!(
-                "{:.0e}: {} at {} ({:.3e} force evaluations, {:.3} CPU s); baseline/winner: {:.3} in evals, {:.3} in CPU",
+                "{:.0e}: {} at {} ({:.3e} force evaluations, {:.3e} CPU s); baseline/winner: {:.3} in evals, {:.3} in CPU",
                 w.target, c.method, c.knob.label(), c.evals, c.cpu, w.factor_evals, w.factor_cpu
             ),
             None => println!("{:.0e}: no method reaches it", w.target),

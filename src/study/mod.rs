@@ -554,7 +554,7 @@ fn markdown(
     md.heading(2, &format!("Winners ({} error)", a.observable.name()));
     if let Some(b) = rows.iter().find(|x| x.baseline) {
         md.para(&format!(
-            "Baseline: the config's own setting, {} at {} ({} force evaluations, {:.3} CPU s{}). \
+            "Baseline: the config's own setting, {} at {} ({} force evaluations, {:.3e} CPU s{}). \
              Winner = least CPU time to reach the target, interpolated log-log along each method's \
              line from the point after which every point meets it.{}",
             b.method,

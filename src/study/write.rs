@@ -179,7 +179,7 @@ pub fn table(md: &mut Markdown, rows: &[Row]) {
                 format!("{}{}", r.method, if r.baseline { " (config)" } else { "" }),
                 r.knob.label(),
                 r.force_evaluations.to_string(),
-                format!("{:.3}", r.cpu_seconds),
+                format!("{:.3e}", r.cpu_seconds),
                 err_cell(r, Observable::Arrival),
                 err_cell(r, Observable::Peak),
                 err_cell(r, Observable::State),
@@ -272,11 +272,11 @@ pub fn winners_table(md: &mut Markdown, winners: &[Winner], baseline: Option<&Ro
                 c.method.to_string(),
                 c.knob.label(),
                 format!("{:.3e}", c.evals),
-                format!("{:.3}", c.cpu),
+                format!("{:.3e}", c.cpu),
                 w.confirmed.as_ref().map_or("-".into(), |r| e(r.0)),
                 w.confirmed
                     .as_ref()
-                    .map_or("-".into(), |r| format!("{:.3}", r.1)),
+                    .map_or("-".into(), |r| format!("{:.3e}", r.1)),
                 w.fewest_evals.clone().unwrap_or_default(),
                 format!(
                     "{} (error {})",
@@ -320,7 +320,7 @@ pub fn which_method_table(md: &mut Markdown, winners: &[Winner]) {
                         c.method.to_string(),
                         c.knob.label(),
                         if cpu {
-                            format!("{:.3}", c.cpu)
+                            format!("{:.3e}", c.cpu)
                         } else {
                             format!("{:.3e}", c.evals)
                         },
