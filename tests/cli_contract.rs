@@ -182,3 +182,28 @@ fn every_subcommand_has_help() {
         "run --help gives units"
     );
 }
+
+/// A tolerance below what double precision can meet: granchain's pairs run at 1e-13, and the
+/// run's report says so (the config keeps the value given); a method that does not raise it,
+/// and a pair at a tolerance it can meet, get no such remark.
+#[test]
+fn raised_rtol_is_reported() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = small_config(tmp.path());
+    let report = |method: &str, rtol: &str| {
+        let out = tmp.path().join(format!("out-{method}-{rtol}"));
+        let r = granchain()
+            .args(["run", cfg.to_str().unwrap(), "--out", out.to_str().unwrap()])
+            .args(["--set", &format!("integrator.method=\"{method}\"")])
+            .args(["--set", &format!("integrator.rtol={rtol}")])
+            .output()
+            .unwrap();
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        String::from_utf8_lossy(&r.stdout).into_owned()
+    };
+    let note = "(run at 1e-13, the smallest rtol the pair can meet in double precision)";
+    let s = report("dopri5", "1e-30");
+    assert!(s.contains(&format!("rtol 1e-30 {note}")), "{s}");
+    assert!(!report("dopri5", "1e-12").contains(note));
+    assert!(!report("velocity-verlet", "1e-30").contains(note));
+}

@@ -4,6 +4,7 @@ use super::failure::Failure;
 use super::progress::progress_bar;
 use super::say;
 use crate::config::Config;
+use crate::integrators::embedded::MIN_RTOL;
 use crate::output;
 use crate::preflight;
 use crate::run;
@@ -146,9 +147,21 @@ pub fn run_report(config: &Config, out: &run::RunOutput) -> String {
     let c = &s.counters;
     let mut t = String::new();
     let ic = &config.integrator;
+    let raised = ic.rtol < MIN_RTOL
+        && crate::integrators::find(&ic.method)
+            .is_ok_and(|m| matches!(m.scheme, crate::integrators::Scheme::EmbeddedPair(_)));
     t += &format!(
-        "method {}  dt {:e} s  rtol {:e}\n",
-        ic.method, ic.dt, ic.rtol
+        "method {}  dt {:e} s  rtol {:e}{}\n",
+        ic.method,
+        ic.dt,
+        ic.rtol,
+        if raised {
+            format!(
+                " (run at {MIN_RTOL:e}, the smallest rtol the pair can meet in double precision)"
+            )
+        } else {
+            String::new()
+        }
     );
     t += &format!(
         "stopped: {:?} at t = {:.9e} s\nsteps {} (rejected {})  force evaluations {}  jacobians {}  LU {}\n",

@@ -326,7 +326,7 @@ pub static KEYS: &[Key] = &[
         unit: "", default: DefaultValue::Str("velocity-verlet"), allowed: "a method name (see `granchain methods`)", check: Elsewhere),
     key!("integrator", "dt", integrator.dt, doc: "time step (fixed-step methods; an adaptive method's first step)",
         unit: "s", default: DefaultValue::Float(1e-8), allowed: "a number > 0 (s)", check: Positive("s")),
-    key!("integrator", "rtol", integrator.rtol, doc: "relative tolerance (adaptive methods)",
+    key!("integrator", "rtol", integrator.rtol, doc: "relative tolerance (adaptive methods; granchain's pairs run at 1e-13 at least)",
         unit: "", default: DefaultValue::Float(1e-8), allowed: "a number in (0, 1)", check: Open(0.0, 1.0, "")),
     key!("integrator", "atol", integrator.atol,
         doc: "absolute tolerance on displacements (adaptive methods; default: rtol times the two-body maximum overlap of the striker's collision)",

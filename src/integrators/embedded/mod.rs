@@ -128,6 +128,12 @@ pub use dense::{quintic_basis, quintic_basis_dd};
 pub use pair::NystromPair;
 pub use release::quintic_falling_zero;
 
+/// The smallest `rtol` the pairs run at: a tolerance below ~450 ulp cannot be met in double
+/// precision (the error estimate is rounding noise there, and the controller could only shrink
+/// the step until it underflows), so a smaller one is raised to this, as Hairer's codes
+/// require.
+pub const MIN_RTOL: f64 = 1e-13;
+
 use crate::integrators::active::ActiveRegion;
 use crate::integrators::scales::tolerances;
 use crate::integrators::{Counters, Integrator, MethodInfo, Settings};
@@ -449,9 +455,7 @@ impl Integrator for Embedded {
     fn start(&mut self, chain: &Chain, state: &State) -> Result<(), RunError> {
         let n = chain.len();
         self.n = n;
-        // Tolerances below ~450 ulp cannot be met in double precision (the error estimate is
-        // rounding noise there); they are raised to 1e-13, as Hairer's codes require.
-        self.settings.rtol = self.settings.rtol.max(1e-13);
+        self.settings.rtol = self.settings.rtol.max(MIN_RTOL);
         let (ax, av) = tolerances(chain, state, &self.settings);
         self.atol_x = ax;
         self.atol_v = av;
