@@ -3,7 +3,7 @@
 
 mod common;
 use common::*;
-use granchain::chain::ChainBuilder;
+use granchain::chain::{Chain, ChainBuilder};
 use granchain::config::Config;
 use granchain::error::RunError;
 use granchain::integrators::embedded::{Embedded, NystromPair, Options};
@@ -11,7 +11,7 @@ use granchain::integrators::rk4_contact::Rk4Contact;
 use granchain::integrators::{
     find, Counters, Integrator, MethodEntry, Scheme, Settings, StepControl, METHODS,
 };
-use granchain::run::{run, Observe, Stop};
+use granchain::run::{run, Observe, RunOutput, Stop};
 use granchain::state::State;
 
 /// granchain's own adaptive methods, from the registry: the embedded pairs and the methods
@@ -236,6 +236,26 @@ fn arrival_agrees_bead_50() {
     assert!(failures.is_empty(), "{failures:?}");
 }
 
+/// `method` on `chain` struck at 1 m/s until `end_time`, default observers.
+fn struck_until(
+    chain: &Chain,
+    method: &mut dyn Integrator,
+    end_time: f64,
+) -> Result<RunOutput, RunError> {
+    let stop = Stop {
+        end_time: Some(end_time),
+        peak_passed_bead: None,
+    };
+    run(
+        chain,
+        struck(chain, 1.0),
+        method,
+        stop,
+        &Observe::default(),
+        None,
+    )
+}
+
 /// A first step absurdly long for the contacts (dt = end time = 1e150 s) overflows the
 /// stages, and the error norm comes out NaN. The controller must reject such an attempt and
 /// shrink the step: it used to keep the step (a NaN norm gave the largest factor, capped at 1
@@ -257,19 +277,7 @@ fn overflowing_first_step_is_rejected() {
                 rtol: 1e-6,
                 atol: None,
             };
-            let mut meth = make(&s);
-            let stop = Stop {
-                end_time: Some(1e150),
-                peak_passed_bead: None,
-            };
-            let r = run(
-                &chain,
-                struck(&chain, 1.0),
-                meth.as_mut(),
-                stop,
-                &Observe::default(),
-                None,
-            );
+            let r = struck_until(&chain, make(&s).as_mut(), 1e150);
             let _ = tx.send(r.err());
         });
         let err = rx
@@ -297,19 +305,7 @@ fn an_unreachable_end_time_is_refused() {
         };
         let mut meth = (m.make)(&s);
         for end in [1e160, f64::INFINITY, f64::NAN] {
-            let stop = Stop {
-                end_time: Some(end),
-                peak_passed_bead: None,
-            };
-            let r = run(
-                &chain,
-                struck(&chain, 1.0),
-                meth.as_mut(),
-                stop,
-                &Observe::default(),
-                None,
-            );
-            match r {
+            match struck_until(&chain, meth.as_mut(), end) {
                 Err(RunError::InvalidStop { message }) => assert!(
                     message.contains("stop.end_time")
                         && message.contains(&format!("{MAX_END_TIME:e}")),
