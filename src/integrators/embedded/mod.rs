@@ -128,10 +128,10 @@ pub use dense::{quintic_basis, quintic_basis_dd};
 pub use pair::NystromPair;
 pub use release::quintic_falling_zero;
 
-/// The smallest `rtol` the pairs run at: a tolerance below ~450 ulp cannot be met in double
-/// precision (the error estimate is rounding noise there, and the controller could only shrink
-/// the step until it underflows), so a smaller one is raised to this, as Hairer's codes
-/// require.
+/// The smallest `rtol` the pairs run at (about 450 rounding units): near the rounding unit the
+/// error estimate is rounding noise and the controller could only shrink the step until it
+/// underflows, so a smaller `rtol` is raised to this. (Hairer's DOPRI5 and DOP853 codes refuse
+/// an `rtol` below 10 rounding units.)
 pub const MIN_RTOL: f64 = 1e-13;
 
 use crate::integrators::active::ActiveRegion;
