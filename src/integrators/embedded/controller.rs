@@ -8,7 +8,7 @@ use crate::integrators::Counters;
 /// The longest step the engine takes, s: `2^511`, the largest power of two whose square is a
 /// finite double. The stage sums scale the forces by `h^2`; past this `h^2` is infinite and a
 /// zero force (free flight) gives NaN, which the controller would reject step after step.
-const MAX_STEP: f64 = 6.703903964971299e153;
+const MAX_STEP: f64 = f64::from_bits((1023 + 511) << 52);
 
 impl Embedded {
     /// Step-size factor from an error norm.
@@ -99,7 +99,8 @@ impl Embedded {
 mod tests {
     use super::MAX_STEP;
 
-    /// The ceiling is 2^511: its square is finite, the next power of two's is not.
+    /// The ceiling is 2^511 (about 6.7e153 s): its square is finite, the next power of two's
+    /// is not.
     #[test]
     fn max_step_squares_to_a_finite_double() {
         assert_eq!(MAX_STEP, 2f64.powi(511));
