@@ -43,6 +43,37 @@ fn format_list(v: &[InvalidValue]) -> String {
         .join("\n")
 }
 
+/// The spacing of doubles at the time `t`, s: a step below half of it rounds to nothing
+/// ([`RunError::TimeResolution`]).
+pub fn time_spacing(t: f64) -> f64 {
+    let a = t.abs();
+    a.next_up() - a
+}
+
+/// The coarsest spacing of doubles a run may start at, as a fraction of the chain's collision
+/// time scale `delta_max / v` (2^-30, about 9.3e-10). A step of a thousandth of that scale,
+/// as fine as reference runs go, is then rounded by at most about 5e-7 of itself; on coarser
+/// grids the rounding of the steps grows until methods drift or stall (docs/numerics.md §1).
+pub const TIME_RESOLUTION: f64 = 1.0 / (1u64 << 30) as f64;
+
+/// The message of [`RunError::TimeResolution`].
+fn time_resolution(method: &str, time: f64, spacing: f64, scale: Option<f64>) -> String {
+    let advice = "times are absolute: start the run at or near t = 0";
+    match scale {
+        Some(scale) => format!(
+            "a run from t = {time:e} s cannot resolve its steps: doubles there are {spacing:.3e} s \
+             apart, more than {TIME_RESOLUTION:.1e} of the chain's collision time scale \
+             ({scale:.3e} s); {advice}"
+        ),
+        None => format!(
+            "integrator {method}: its step at t = {time:.6e} s does not advance the time \
+             (doubles there are {spacing:.3e} s apart); {advice}, or, if the method is \
+             adaptive, its step has shrunk below what the time resolves: try a larger rtol or \
+             atol"
+        ),
+    }
+}
+
 /// A run that could not be completed: a numerical blow-up or a stop condition never met.
 #[derive(Debug, Clone, Error, PartialEq)]
 pub enum RunError {
@@ -125,6 +156,22 @@ pub enum RunError {
     InvalidStop {
         /// What is wrong and what is allowed.
         message: String,
+    },
+    #[error("{}", time_resolution(method, *time, *spacing, *scale))]
+    /// The time cannot resolve the run's steps: a run started so far from t = 0 that doubles
+    /// there are too far apart for the chain's collision time scale (`scale`, refused before
+    /// the first step), or a step that did not advance the time (`scale` None: a run that
+    /// went on to such times, or an adaptive step that shrank to nothing).
+    TimeResolution {
+        /// Name of the method.
+        method: String,
+        /// Simulated time, s.
+        time: f64,
+        /// The spacing of doubles at `time`, s.
+        spacing: f64,
+        /// The collision time scale the start time was checked against, s (see
+        /// [`TIME_RESOLUTION`]).
+        scale: Option<f64>,
     },
     #[error("interrupted at t = {time:.6e} s")]
     /// The run was interrupted (Ctrl-C) before it finished.

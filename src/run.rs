@@ -171,6 +171,21 @@ pub fn run_with_observers(
             })
         }
     };
+    if n >= 2 {
+        // Near t = 0 the grid of doubles is far finer than any step; a run started far from
+        // it would round its steps (fixed-step ones to nothing, adaptive ones into a drift of
+        // the time against the state).
+        let scale = crate::integrators::scales::CollisionScales::of(chain, &initial).time();
+        let spacing = crate::error::time_spacing(initial.t);
+        if spacing > crate::error::TIME_RESOLUTION * scale {
+            return Err(RunError::TimeResolution {
+                method: method.info().name.into(),
+                time: initial.t,
+                spacing,
+                scale: Some(scale),
+            });
+        }
+    }
     let mut counters = Counters::default();
 
     observers.start(chain, &initial)?;
@@ -200,6 +215,16 @@ pub fn run_with_observers(
             break;
         }
         method.step(chain, &cur, &mut next, t_max, &mut counters)?;
+        if next.t <= cur.t {
+            // Left alone, the loop would step for ever without reaching `t_max` (or the
+            // health checks would blame the step size for what the time's rounding does).
+            return Err(RunError::TimeResolution {
+                method: method.info().name.into(),
+                time: cur.t,
+                spacing: crate::error::time_spacing(cur.t),
+                scale: None,
+            });
+        }
         let view = StepView {
             prev: &cur,
             cur: &next,

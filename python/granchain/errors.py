@@ -37,8 +37,10 @@ class IntegrationError(GranchainError, RuntimeError):
 
     Attributes:
         kind: ``"non_finite"``, ``"overlap"``, ``"energy_drift"``, ``"peak_never_arrived"``,
-            ``"solver"`` or ``"invalid_stop"`` (a stop condition no run can meet; a config
-            refuses it before the run).
+            ``"solver"``, ``"invalid_stop"`` (a stop condition no run can meet; a config
+            refuses it before the run) or ``"time_resolution"`` (a step the time cannot
+            resolve; runs started from Python start at t = 0, so only a step that shrank to
+            nothing can raise it).
         time: simulated time of the failure, s (None for ``"invalid_stop"``).
         bead: the bead concerned, counted from 1 (None when no single bead is).
         quantity: what went wrong (``"velocity"``, ``"displacement"``, ``"acceleration"``,

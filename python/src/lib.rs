@@ -135,6 +135,14 @@ fn run_error(py: Python<'_>, path: &str, e: RunError) -> PyErr {
         ),
         RunError::Solver { time, .. } => ("solver", num(*time), none(), none(), none(), none()),
         RunError::InvalidStop { .. } => ("invalid_stop", none(), none(), none(), none(), none()),
+        RunError::TimeResolution { time, .. } => (
+            "time_resolution",
+            num(*time),
+            none(),
+            none(),
+            none(),
+            none(),
+        ),
     };
     let err = error(py, "IntegrationError", format!("{path}: run failed: {e}"));
     set_attrs(

@@ -3,6 +3,7 @@
 
 use super::Embedded;
 use crate::chain::Chain;
+use crate::error::RunError;
 use crate::integrators::Counters;
 
 /// The longest step the engine takes, s: `2^511`, the largest power of two whose square is a
@@ -33,8 +34,14 @@ impl Embedded {
     }
 
     /// Take one accepted internal step from (x0, v0, fs[0]) at `t0`, ending at `t_max` at the
-    /// latest; leaves it in `end`.
-    pub(super) fn internal_step(&mut self, chain: &Chain, t_max: f64, counters: &mut Counters) {
+    /// latest; leaves it in `end`. Fails when the step the tolerance needs is below the
+    /// resolution of the time at `t0`.
+    pub(super) fn internal_step(
+        &mut self,
+        chain: &Chain,
+        t_max: f64,
+        counters: &mut Counters,
+    ) -> Result<(), RunError> {
         let mut landing_done = false;
         loop {
             let room = t_max - self.t0;
@@ -46,7 +53,8 @@ impl Embedded {
                 let fac = self.factor(err);
                 if self.opts.land_releases && !landing_done {
                     if let Some((th, i)) = self.first_release(chain, h) {
-                        if th > 1e-9 && th < 1.0 - 1e-9 {
+                        // (A landing step that would not advance the time is not taken.)
+                        if th > 1e-9 && th < 1.0 - 1e-9 && self.t0 + th * h > self.t0 {
                             // Discard and retake the step to end on the release.
                             counters.rejected_steps += 1;
                             self.stats.landings += 1;
@@ -82,16 +90,20 @@ impl Embedded {
             self.after_reject = true;
             self.h = h * f;
             if self.h.is_nan() || self.h <= 0.0 || self.t0 + self.h == self.t0 {
-                // Step underflow: accept what we have rather than loop forever (reported by
-                // the health checks if it goes wrong).
-                self.h = h;
-                self.finish(chain, h, counters);
-                self.after_reject = false;
-                break;
+                // The step the tolerance asks for rounds to nothing at this time: no step can
+                // meet it here (accepting the last attempt instead went on silently with a
+                // step the controller had rejected).
+                return Err(RunError::TimeResolution {
+                    method: self.info.name.into(),
+                    time: self.t0,
+                    spacing: crate::error::time_spacing(self.t0),
+                    scale: None,
+                });
             }
         }
         counters.steps += 1;
         self.stats.accepted += 1;
+        Ok(())
     }
 }
 

@@ -60,8 +60,9 @@
 //! `h_new = h min(fac_max, max(fac_min, 0.9 err^{-1/(q+1)}))`, `q` the lower order of the
 //! pair; after a rejection the factor is capped at 1 for the next proposal (no growth right
 //! after a rejection). A NaN norm (a stage overflowed) is a rejection with the factor
-//! `fac_min`. The first step is `settings.dt`. A step shortened to land on `t_max` does not
-//! shrink the next proposal.
+//! `fac_min`. A step shrunk below what the time resolves (`t + h == t`, far from t = 0) fails
+//! the run (`RunError::TimeResolution`). The first step is `settings.dt`. A step shortened to
+//! land on `t_max` does not shrink the next proposal.
 //!
 //! # What the observers see
 //!
@@ -519,7 +520,7 @@ impl Integrator for Embedded {
             self.fs[..a].copy_from_slice(&cur.a[..a]);
             self.t0 = cur.t;
             self.sweep_end = (a + s).min(n);
-            self.internal_step(chain, t_max, counters);
+            self.internal_step(chain, t_max, counters)?;
             // The end state is zero beyond its last non-zero bead (at most `active + s - 1`).
             let hi = self.kernel_bound();
             let (e, ea) = (&self.end, self.end_a());
