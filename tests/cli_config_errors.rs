@@ -60,6 +60,7 @@ const CASES: &[(&str, &str, &str)] = &[
     ("all velocities zero", "[chain]\nbeads = 2\n[initial]\nvelocities = [0.0, 0.0]\n[stop]\npeak_passed_bead = 2\n", "initial.velocities = all zero: at least one bead must move (m/s)"),
     ("infinite velocity", "[chain]\nbeads = 2\n[initial]\nvelocities = [inf, 0.0]\n[stop]\npeak_passed_bead = 2\n", "initial.velocities[1] = inf: must be finite (m/s)"),
     ("infinite end time", "[stop]\nend_time = inf\n", "stop.end_time = inf: must be finite and > 0 (s)"),
+    ("striker beyond small strain", "[initial]\nstriker_velocity = 1000.0\n", "initial.striker_velocity = 1000.0: the collision of bead 1 with bead 2 alone (two free beads; the chain only resists more) overlaps 4.527e-1 of the bead radius, beyond observe.overlap_limit = 0.1 (Hertz contact needs small strain); at most about 1.514e2 m/s for these beads and this material"),
     ("end time beyond any run", "[stop]\nend_time = 1e160\n", "stop.end_time = 1e160: must be <= 1e150 (s; a step of more than about 1e154 s overflows its square)"),
     ("unknown key with no close match", "[integrator]\nsolver = \"bdf\"\n", "integrator.solver = \"bdf\": unknown key; valid keys of [integrator]: method, dt, rtol, atol"),
     // Chain kinds: a key the kind does not use is refused, naming the kind and what it uses.

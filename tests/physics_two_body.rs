@@ -127,3 +127,51 @@ fn two_body_collision_every_method() {
     println!("{table}");
     assert!(failures.is_empty(), "{failures:#?}\n{table}");
 }
+
+/// The two-body maximum overlap is a lower bound of what the first contact of a struck chain
+/// reaches: bead 2 backed by the chain gives way more slowly than a free bead, and a
+/// precompression adds (the config refuses a striker whose two-body overlap is beyond
+/// `observe.overlap_limit` on this bound, src/config/resolve.rs). Measured with velocity
+/// Verlet at 5e-8 s, whose `d_max` error is below 4e-7 here (above), on alternating chains
+/// from gamma 0.05 (a light bead 2 squeezed by its heavy neighbours: 2.1x the two-body
+/// value) to 10 (a heavy bead 2: equal to 5e-5), on a tapered and on a precompressed chain
+/// (1.005x and 1.03x).
+#[test]
+fn two_body_overlap_bounds_the_first_contact_of_a_chain() {
+    let cases: Vec<(String, ChainBuilder)> = [0.05, 0.5, 1.0, 10.0]
+        .iter()
+        .map(|&g| (format!("alternating gamma {g}"), paper_chain(30, g)))
+        .chain([
+            (
+                "tapered 0.9".to_string(),
+                ChainBuilder::tapered(30, 0.9, RADIUS, DENSITY, STEEL),
+            ),
+            (
+                "precompressed 100 N".to_string(),
+                paper_chain(30, 0.5).precompression(100.0),
+            ),
+        ])
+        .collect();
+    let vv = granchain::integrators::find("velocity-verlet").unwrap();
+    for (name, builder) in cases {
+        let chain = builder.build().unwrap();
+        let s0 = struck(&chain, V);
+        let bound = granchain::integrators::scales::CollisionScales::of(&chain, &s0).delta_max;
+        // Two two-body contact durations (a later maximum would only raise what is measured).
+        let observe = Observe {
+            contacts: vec![0],
+            ..Default::default()
+        };
+        let stop = Stop {
+            end_time: Some(4.0 * TWO_I * bound / V),
+            peak_passed_bead: None,
+        };
+        let mut method = (vv.make)(&settings(5e-8));
+        let out = run(&chain, s0, method.as_mut(), stop, &observe, None).unwrap();
+        let reached = out.contacts.histories[0].max_overlap;
+        assert!(
+            reached >= bound * (1.0 - 1e-6),
+            "{name}: contact 1-2 reached {reached:e} m, below the two-body {bound:e} m"
+        );
+    }
+}

@@ -77,6 +77,7 @@ impl Config {
         }
         if let Some(c) = &chain {
             self.check_static_overlap(c, &mut e);
+            self.check_striker_overlap(c, &velocities, &mut e);
             if let Some(dt) = ob.series_interval.filter(|d| d.is_finite() && *d > 0.0) {
                 self.check_series_length(c, &velocities, dt, &mut e);
             }
@@ -150,6 +151,37 @@ impl Config {
                     "the static overlap at {at} is {rel:.3e} of the bead radius, beyond \
                      observe.overlap_limit = {limit} (Hertz contact needs small strain); \
                      at most about {f_max:.3e} N"
+                ),
+            ));
+        }
+    }
+
+    /// The striker's collision with bead 2 must stay within `observe.overlap_limit`. Its
+    /// two-body maximum overlap (two free beads) is a lower bound of what the chain reaches
+    /// there: bead 2 backed by the chain gives way more slowly than a free bead, and a
+    /// precompression only adds (docs/model.md §3; tests/physics_two_body.rs measures the
+    /// bound). Beyond the limit no step size keeps the run within Hertz contact, and the run
+    /// would stop at its first contact advising a smaller dt.
+    fn check_striker_overlap(&self, c: &Chain, velocities: &[f64], e: &mut Vec<InvalidValue>) {
+        let limit = self.observe.overlap_limit;
+        let v = self.initial.striker_velocity;
+        let striker = self.initial.velocities.is_none() && v.is_finite() && v > 0.0;
+        if !(striker && limit.is_finite() && limit > 0.0) {
+            return;
+        }
+        let s0 = State::at_rest_with_velocities(c, velocities.to_vec());
+        let rel = CollisionScales::of(c, &s0).delta_max / c.radius[0].min(c.radius[1]);
+        if rel > limit {
+            // delta_max grows as v^{2/(n+1)}.
+            let v_max = v * (limit / rel).powf(0.5 * (c.law.exponent() + 1.0));
+            e.push(InvalidValue::new(
+                "initial.striker_velocity",
+                crate::error::num(v),
+                format!(
+                    "the collision of bead 1 with bead 2 alone (two free beads; the chain \
+                     only resists more) overlaps {rel:.3e} of the bead radius, beyond \
+                     observe.overlap_limit = {limit} (Hertz contact needs small strain); at \
+                     most about {v_max:.3e} m/s for these beads and this material"
                 ),
             ));
         }
