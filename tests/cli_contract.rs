@@ -207,3 +207,32 @@ fn raised_rtol_is_reported() {
     assert!(!report("dopri5", "1e-12").contains(note));
     assert!(!report("velocity-verlet", "1e-30").contains(note));
 }
+
+/// A run that stops at its start (the leading peak is at bead 1 at t = 0) takes no step; its
+/// report says so instead of a rate of 0 particle-steps/s and "inf ns per particle-step",
+/// and summary.json keeps its fields.
+#[test]
+fn a_run_without_steps_reports_no_rate() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cfg = small_config(tmp.path());
+    let out = tmp.path().join("out");
+    let r = granchain()
+        .args(["run", cfg.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .args(["--set", "stop.peak_passed_bead=1"])
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let s = String::from_utf8_lossy(&r.stdout);
+    assert!(
+        s.contains("steps 0 (rejected 0)") && s.contains("(no steps)"),
+        "{s}"
+    );
+    assert!(!s.contains("inf") && !s.contains("NaN"), "{s}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["stats"]["steps"], 0, "{summary}");
+    assert_eq!(
+        summary["stats"]["particle_steps_per_second"], 0.0,
+        "{summary}"
+    );
+}

@@ -167,12 +167,17 @@ pub fn run_report(config: &Config, out: &run::RunOutput) -> String {
         "stopped: {:?} at t = {:.9e} s\nsteps {} (rejected {})  force evaluations {}  jacobians {}  LU {}\n",
         out.stop_reason, out.final_state.t, c.steps, c.rejected_steps, c.force_evaluations, c.jacobian_evaluations, c.lu_factorisations
     );
-    t += &format!(
-        "wall {:.3} s  {:.3e} particle-steps/s ({:.3} ns per particle-step)\n",
-        s.wall_seconds,
-        s.particle_steps_per_second,
-        1e9 / s.particle_steps_per_second.max(1e-300)
-    );
+    if c.steps == 0 {
+        // (A run that stops at its start, e.g. on a peak at bead 1, has no rate.)
+        t += &format!("wall {:.3} s  (no steps)\n", s.wall_seconds);
+    } else {
+        t += &format!(
+            "wall {:.3} s  {:.3e} particle-steps/s ({:.3} ns per particle-step)\n",
+            s.wall_seconds,
+            s.particle_steps_per_second,
+            1e9 / s.particle_steps_per_second.max(1e-300)
+        );
+    }
     t += &format!(
         "energy: initial {:.9e} J, final {:.9e} J, largest relative error {:.3e}\nmomentum: largest relative error {:.3e}\n",
         out.energy.initial, out.energy.final_, out.energy.max_relative_error, out.momentum.max_relative_error
