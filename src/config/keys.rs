@@ -331,7 +331,7 @@ pub static KEYS: &[Key] = &[
     key!("integrator", "atol", integrator.atol,
         doc: "absolute tolerance on displacements (adaptive methods; default: rtol times the two-body maximum overlap of the striker's collision)",
         unit: "m", default: DefaultValue::None, allowed: "a number > 0 (m)", check: Positive("m")),
-    key!("stop", "end_time", stop.end_time, doc: "end time; with peak_passed_bead, the time by which the peak must have arrived",
+    key!("stop", "end_time", stop.end_time, doc: "end time; with peak_passed_bead, whichever comes first ends the run (stop_reason says which)",
         unit: "s", default: DefaultValue::None, allowed: "a number in (0, 1e150] (s)",
         check: EndTime),
     key!("stop", "peak_passed_bead", stop.peak_passed_bead,

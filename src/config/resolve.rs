@@ -420,8 +420,9 @@ pub const MAX_END_TIME: f64 = 1e150;
 /// When a run stops (the driver, [`crate::run`], reads it).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Stop {
-    /// Stop at this time, s. With `peak_passed_bead` it is the limit by which the peak must
-    /// have arrived.
+    /// Stop at this time, s. With `peak_passed_bead`, whichever comes first ends the run (one
+    /// that reaches this time first ends with stop reason `EndTime`; only without an end time
+    /// is a peak that never arrives an error).
     pub end_time: Option<f64>,
     /// Stop as soon as the leading peak has passed this bead (0-based).
     pub peak_passed_bead: Option<usize>,
