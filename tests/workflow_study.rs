@@ -315,3 +315,61 @@ fn advice_on_a_damped_chain_meets_its_tolerance() {
     );
     assert!(e <= tol, "{}: arrival error {e:e} > tol {tol:e}", a.message);
 }
+
+/// What the pilots cannot show is not promised. Below ten times the pilot reference's
+/// uncertainty no pilot can verify a method meets the tolerance (the fit used to be followed
+/// into rounding: `advise --tol 1e-20` on the paper chain recommended dopri5 at rtol 1e-30
+/// with a predicted error of 5e-21); and an rtol the extrapolation asks for below 1e-13 cannot
+/// be run (the pairs raise it to that, diffsol's solvers fail). Just above the floor dopri5,
+/// whose arrival error falls as about rtol^0.7 on this chain, would need such an rtol.
+#[test]
+fn advice_below_what_the_pilots_verify_is_refused() {
+    let r = small();
+    let options = |tol: f64| AdviseOptions {
+        tol,
+        observable: Observable::Arrival,
+        budget: None,
+        methods: ["velocity-verlet", "pefrl", "dopri5"]
+            .iter()
+            .map(|m| find(m).unwrap())
+            .collect(),
+        reference: find("rk4").unwrap(),
+        pilot_max_evals: 3e5,
+    };
+    let a = advise(&r, &options(1e-20), &Silent).unwrap();
+    assert!(!a.feasible && a.method.is_none(), "{}", a.message);
+    assert!(
+        a.message
+            .contains("below what the pilot reference can verify"),
+        "{}",
+        a.message
+    );
+    assert!(a
+        .candidates
+        .iter()
+        .all(|c| c.problem.contains("1.0e-20 is below")));
+    // The floor the message names, and a tolerance just above it.
+    let floor: f64 = a
+        .message
+        .split(['(', ','])
+        .nth(1)
+        .unwrap()
+        .trim()
+        .parse()
+        .unwrap();
+    let b = advise(&r, &options(1.5 * floor), &Silent).unwrap();
+    for c in &b.candidates {
+        assert!(
+            !(c.problem.is_empty() && c.adaptive && c.setting < 1e-13),
+            "{} recommended at rtol {:e}",
+            c.method,
+            c.setting
+        );
+    }
+    let d = b.candidates.iter().find(|c| c.method == "dopri5").unwrap();
+    assert!(
+        d.problem.starts_with("needs rtol"),
+        "dopri5: {:?}",
+        d.problem
+    );
+}

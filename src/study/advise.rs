@@ -42,6 +42,11 @@
 //!    method. Unlike the pilots' CPU times it does not change with the machine's load, so the
 //!    same question gets the same answer.
 //!
+//! Nothing is promised beyond what the pilots can show: below ten times the uncertainty of the
+//! K2 pilot's reference in the observable no method is recommended (the message names that
+//! floor), and a method whose extrapolated rtol is below 1e-13 ([`MIN_RTOL`], the smallest a
+//! method can meet in double precision) is passed over.
+//!
 //! The method of least modelled cost is recommended (equal costs: the one earlier in the
 //! registry); the predicted CPU time from the pilots' measured CPU per evaluation is reported
 //! beside it. With `--budget`, methods whose predicted CPU time exceeds it are passed over (a
@@ -55,6 +60,7 @@ use super::reference::{self, RefOptions, Reference};
 use super::{problem_from, StudyError};
 use crate::config::Resolved;
 use crate::integrators::diffsol_adapter::CollisionScales;
+use crate::integrators::embedded::MIN_RTOL;
 use crate::integrators::{find, MethodEntry};
 use crate::progress::Progress;
 use crate::state::State;
@@ -320,7 +326,7 @@ fn predict(
     full: &Problem,
     full_bead: usize,
     pilots: &[Pilot; 2],
-    tol: f64,
+    (tol, o): (f64, Observable),
 ) -> Prediction {
     let mut pr = Prediction {
         method: m.info.name,
@@ -339,6 +345,18 @@ fn predict(
         pilots: vec![],
         problem: String::new(),
     };
+    // Below ten times the pilot reference's uncertainty no pilot can show a method meets the
+    // tolerance, and the fit would only be extrapolated into rounding (the recommendation
+    // used to follow the power law to any tolerance, 1e-20 included).
+    let floor = 10.0 * pilots[1].reference.uncertainty_of(o);
+    if tol < floor {
+        pr.problem = format!(
+            "{tol:.1e} is below what the pilot reference can verify ({floor:.1e}, ten times \
+             its uncertainty)"
+        );
+        pr.pilots = pts;
+        return pr;
+    }
     let usable: Vec<&PilotPoint> = pts.iter().filter(|p| p.usable).collect();
     let fitpts: Vec<&PilotPoint> = usable.iter().rev().take(4).rev().cloned().collect();
     if fitpts.len() < 2 {
@@ -408,6 +426,16 @@ fn predict(
                 }
             }
         }
+    }
+    if pr.adaptive && xs < MIN_RTOL {
+        // The pairs raise a smaller rtol to this one, and diffsol's solvers fail on steps
+        // too small for the time: the extrapolated setting cannot be run.
+        pr.problem = format!(
+            "needs rtol {xs:.1e}, below {MIN_RTOL:.0e}, the smallest rtol a method can meet in \
+             double precision"
+        );
+        pr.pilots = pts;
+        return pr;
     }
     pr.setting = xs;
     pr.predicted_error = predicted;
@@ -549,7 +577,7 @@ pub fn advise(
     let mut cands: Vec<Prediction> = methods
         .iter()
         .zip(lines)
-        .map(|(m, (pts, _))| predict(m, pts, &full_probe, full_bead, &pilots, tol))
+        .map(|(m, (pts, _))| predict(m, pts, &full_probe, full_bead, &pilots, (tol, o)))
         .collect();
     // By modelled cost, never by measured time (which swaps close candidates with the
     // machine's load); equal costs by registry order.
@@ -605,15 +633,16 @@ pub fn advise(
         (None, None) => (
             false,
             None,
-            format!(
-                "no method's pilots converged to {:.1e}{}",
-                tol,
-                if tol < floor {
-                    format!(" (below what the pilot reference can verify, {floor:.1e})")
-                } else {
-                    String::new()
-                }
-            ),
+            if tol < floor {
+                format!(
+                    "no recommendation for {tol:.1e}: below what the pilot reference can verify \
+                     ({floor:.1e}, ten times its uncertainty in the {}); ask for {floor:.1e} or \
+                     more",
+                    o.name()
+                )
+            } else {
+                format!("no method's pilots converged to {tol:.1e}")
+            },
         ),
     };
     Ok(Advice {
