@@ -18,16 +18,25 @@ fn small_config(dir: &Path) -> std::path::PathBuf {
     p
 }
 
-#[test]
-fn run_writes_the_documented_files() {
-    let tmp = tempfile::tempdir().unwrap();
-    let cfg = small_config(tmp.path());
-    let out = tmp.path().join("out");
+/// `granchain run` of [`small_config`] into `DIR/out` with `extra` arguments; asserts success
+/// and returns the output directory and stdout.
+fn run_small(dir: &Path, extra: &[&str]) -> (std::path::PathBuf, String) {
+    let cfg = small_config(dir);
+    let out = dir.join("out");
     let r = granchain()
         .args(["run", cfg.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .args(extra)
         .output()
         .unwrap();
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    (out, String::from_utf8_lossy(&r.stdout).into_owned())
+}
+
+#[test]
+fn run_writes_the_documented_files() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (out, _) = run_small(tmp.path(), &[]);
+    let cfg = tmp.path().join("small.toml");
     let peaks = std::fs::read_to_string(out.join("peaks.csv")).unwrap();
     let mut lines = peaks.lines();
     assert_eq!(
@@ -214,15 +223,7 @@ fn raised_rtol_is_reported() {
 #[test]
 fn a_run_without_steps_reports_no_rate() {
     let tmp = tempfile::tempdir().unwrap();
-    let cfg = small_config(tmp.path());
-    let out = tmp.path().join("out");
-    let r = granchain()
-        .args(["run", cfg.to_str().unwrap(), "--out", out.to_str().unwrap()])
-        .args(["--set", "stop.peak_passed_bead=1"])
-        .output()
-        .unwrap();
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    let s = String::from_utf8_lossy(&r.stdout);
+    let (out, s) = run_small(tmp.path(), &["--set", "stop.peak_passed_bead=1"]);
     assert!(
         s.contains("steps 0 (rejected 0)") && s.contains("(no steps)"),
         "{s}"

@@ -100,16 +100,8 @@ fn a_step_that_does_not_advance_the_time_stops_the_run() {
     static INFO: MethodInfo = MethodInfo {
         name: "stuck",
         summary: "a step that leaves the time unchanged",
-        citation: "",
         order: 1,
-        variable_order: false,
-        symplectic: false,
-        time_reversible: false,
-        adaptive: false,
-        implicit: false,
-        evals_per_step: 0,
-        step_control: StepControl::Fixed,
-        velocity_forces: false,
+        ..MethodInfo::DERIVED
     };
     impl Integrator for Stuck {
         fn info(&self) -> &'static MethodInfo {
