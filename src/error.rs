@@ -56,6 +56,19 @@ pub fn time_spacing(t: f64) -> f64 {
 /// grids the rounding of the steps grows until methods drift or stall (docs/numerics.md §1).
 pub const TIME_RESOLUTION: f64 = 1.0 / (1u64 << 30) as f64;
 
+impl RunError {
+    /// [`RunError::TimeResolution`] for a step of `method` at `time` that did not advance the
+    /// time (no collision time scale: the run was not refused at its start).
+    pub fn time_stalled(method: &str, time: f64) -> Self {
+        RunError::TimeResolution {
+            method: method.into(),
+            time,
+            spacing: time_spacing(time),
+            scale: None,
+        }
+    }
+}
+
 /// The message of [`RunError::TimeResolution`].
 fn time_resolution(method: &str, time: f64, spacing: f64, scale: Option<f64>) -> String {
     let advice = "times are absolute: start the run at or near t = 0";

@@ -218,12 +218,7 @@ pub fn run_with_observers(
         if next.t <= cur.t {
             // Left alone, the loop would step for ever without reaching `t_max` (or the
             // health checks would blame the step size for what the time's rounding does).
-            return Err(RunError::TimeResolution {
-                method: method.info().name.into(),
-                time: cur.t,
-                spacing: crate::error::time_spacing(cur.t),
-                scale: None,
-            });
+            return Err(RunError::time_stalled(method.info().name, cur.t));
         }
         let view = StepView {
             prev: &cur,

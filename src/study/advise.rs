@@ -252,6 +252,13 @@ struct Pilot {
     bead: usize,
 }
 
+impl Pilot {
+    /// The smallest error of `o` this pilot can verify: ten times its reference's uncertainty.
+    fn floor(&self, o: Observable) -> f64 {
+        10.0 * self.reference.uncertainty_of(o)
+    }
+}
+
 /// Pilot runs of one method on both pilots.
 fn pilot_line(
     pilots: &[Pilot; 2],
@@ -268,10 +275,7 @@ fn pilot_line(
     };
     let mut pts = Vec::new();
     let mut cpu = 0.0;
-    let floor: Vec<f64> = pilots
-        .iter()
-        .map(|p| 10.0 * p.reference.uncertainty_of(o))
-        .collect();
+    let floor: Vec<f64> = pilots.iter().map(|p| p.floor(o)).collect();
     for _ in 0..24 {
         if by_rtol && x < 1e-14 {
             break;
@@ -348,7 +352,7 @@ fn predict(
     // Below ten times the pilot reference's uncertainty no pilot can show a method meets the
     // tolerance, and the fit would only be extrapolated into rounding (the recommendation
     // used to follow the power law to any tolerance, 1e-20 included).
-    let floor = 10.0 * pilots[1].reference.uncertainty_of(o);
+    let floor = pilots[1].floor(o);
     if tol < floor {
         pr.problem = format!(
             "{tol:.1e} is below what the pilot reference can verify ({floor:.1e}, ten times \
@@ -603,7 +607,7 @@ pub fn advise(
     let within = ok
         .iter()
         .find(|p| budget.is_none_or(|b| p.predicted_cpu_seconds <= b));
-    let floor = 10.0 * pilots[1].reference.uncertainty_of(o);
+    let floor = pilots[1].floor(o);
     let (feasible, pick, message) = match (within, ok.first()) {
         (Some(p), _) => (
             true,

@@ -93,12 +93,7 @@ impl Embedded {
                 // The step the tolerance asks for rounds to nothing at this time: no step can
                 // meet it here (accepting the last attempt instead went on silently with a
                 // step the controller had rejected).
-                return Err(RunError::TimeResolution {
-                    method: self.info.name.into(),
-                    time: self.t0,
-                    spacing: crate::error::time_spacing(self.t0),
-                    scale: None,
-                });
+                return Err(RunError::time_stalled(self.info.name, self.t0));
             }
         }
         counters.steps += 1;
